@@ -63,6 +63,39 @@ static int list_channels(an_record *r, char *err, size_t errlen)
     return 0;
 }
 
+/* Length of dataset name under file f, or -1. */
+static long long ds_length(hid_t f, const char *name)
+{
+    hid_t ds = H5Dopen2(f, name, H5P_DEFAULT), sp = ds >= 0 ? H5Dget_space(ds) : -1;
+    hsize_t d = 0;
+    long long n = sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 &&
+                          H5Sget_simple_extent_dims(sp, &d, NULL) == 1
+                      ? (long long)d
+                      : -1;
+    h5a_drop(sp);
+    h5a_drop(ds);
+    return n;
+}
+
+/* The samples of a record whose status is still "running" (being written, or its writer
+ * died): n_samples is written only at the end, so the samples present in /time and in
+ * every channel. */
+static int running_samples(const an_record *r, double *ns, char *err, size_t errlen)
+{
+    char name[1100];
+    long long n = ds_length(r->file, "/time");
+    for (size_t i = 0; i < r->nch && n >= 0; i++) {
+        snprintf(name, sizeof name, "/channels/%s", r->names[i]);
+        long long c = ds_length(r->file, name);
+        n = c < n ? c : n;
+    }
+    if (n < 0)
+        return util_err(err, errlen, "%s: running record: /time or a channel is unreadable",
+                        r->path);
+    *ns = (double)n;
+    return 0;
+}
+
 int an_open(an_record **out, const char *path, char *err, size_t errlen)
 {
     *out = NULL;
@@ -77,13 +110,13 @@ int an_open(an_record **out, const char *path, char *err, size_t errlen)
         return util_err(err, errlen, "%s: out of memory", path);
     }
     r->file = -1;
-    char fmt[64];
+    char fmt[64], status[64];
     double rate = 0, ns = 0;
     if (H5Fis_hdf5(path) <= 0) {
         util_err(err, errlen, "%s: not an HDF5 file", path);
         goto fail;
     }
-    r->file = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    r->file = h5a_open_read(path);
     if (r->file < 0) {
         util_err(err, errlen, "%s: cannot open as HDF5", path);
         goto fail;
@@ -100,18 +133,22 @@ int an_open(an_record **out, const char *path, char *err, size_t errlen)
         util_err(err, errlen, "%s: attribute 'n_samples' missing or negative", path);
         goto fail;
     }
+    r->rate_hz = rate;
+    if (list_channels(r, err, errlen))
+        goto fail;
+    if (h5a_str(r->file, "/", "status", status, sizeof status) == 0 &&
+        strcmp(status, "running") == 0 && running_samples(r, &ns, err, errlen))
+        goto fail;
     /* every sample of a channel takes 8 bytes of the (uncompressed) file: a larger count
      * is damage, and would have the analyses allocate (and HDF5 fill) that much memory */
     struct stat st;
     if (stat(path, &st) != 0 || ns > (double)st.st_size / 8) {
-        util_err(err, errlen, "%s: attribute 'n_samples' (%.17g) is more than the file can hold",
-                 path, ns);
+        util_err(err, errlen, "%s: %s (%.17g) is more than the file can hold", path,
+                 strcmp(status, "running") ? "attribute 'n_samples'" : "the samples present",
+                 ns);
         goto fail;
     }
-    r->rate_hz = rate;
     r->n = (size_t)ns;
-    if (list_channels(r, err, errlen))
-        goto fail;
     *out = r;
     return 0;
 fail:

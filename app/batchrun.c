@@ -65,7 +65,7 @@ int br_check_record(const char *path, uint64_t expect_n, br_result *r)
     void *cd;
     H5Eget_auto2(H5E_DEFAULT, &fn, &cd);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t f = h5a_open_read(path);
     char fmt[32], out[32];
     double n;
     if (f < 0) {

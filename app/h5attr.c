@@ -4,6 +4,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+hid_t h5a_open_read(const char *path)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    /* HDF5 refuses a plain open of a file whose SWMR-write mark is set */
+    return f >= 0 ? f : H5Fopen(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+}
+
 void h5a_drop(hid_t id)
 {
     if (id >= 0)

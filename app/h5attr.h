@@ -1,6 +1,7 @@
 /*
- * h5attr.h -- reading scalar attributes of HDF5 files written by others: the one reader
- * the analyses (analysis.c) and the batch record check (batchrun.c) share.
+ * h5attr.h -- opening HDF5 files written by others and reading their scalar attributes:
+ * the one reader the analyses (analysis.c), the batch record check (batchrun.c) and
+ * `sarec info` (record.c) share.
  *
  * Ownership: nothing is kept; the caller's buffers receive the values.  Failure: -1 when
  * the attribute is absent, of another class, not a scalar, or unreadable (no message:
@@ -13,6 +14,11 @@
 #include <stddef.h>
 
 #include <hdf5.h>
+
+/* Open the HDF5 file at path read-only.  A file marked as being written in SWMR mode (a
+ * run in progress, or one whose writer was killed) is opened as a SWMR reader: it is
+ * consistent as of the writer's last flush.  -1 on failure (HDF5's error stack tells). */
+hid_t h5a_open_read(const char *path);
 
 /* Drop one reference to id (ignores -1). */
 void h5a_drop(hid_t id);

@@ -1,7 +1,15 @@
 /* record.c -- the HDF5 run record: writer (rec_open .. rec_close) and reader (rec_info).
  * Layout and failure rules are in record.h.  HDF5's own error printing is turned off;
- * every HDF5 failure becomes a one-line "path: what: detail" message. */
+ * every HDF5 failure becomes a one-line "path: what: detail" message.
+ *
+ * The writer's life: rec_open creates the file (HDF5 1.10 format, "latest") with every
+ * dataset and the attributes known then; the first sample or event switches the file to
+ * SWMR writing (H5Fstart_swmr_write), after which only datasets grow and attributes cannot
+ * be created or changed (HDF5's rule), so attributes set from then on wait in memory;
+ * rec_close ends SWMR writing by closing the file and reopens it to write them with the
+ * final status and n_samples. */
 #include "record.h"
+#include "h5attr.h"
 #include "util.h"
 
 #include <ctype.h>
@@ -27,20 +35,38 @@
 enum {
     CHUNK = 4096,  /* samples per chunk of /time and /channels/<NAME> (32 KiB) */
     EV_CHUNK = 64, /* events per chunk of /events */
+    EV_NAME = 64,  /* bytes of an event's name in the file, with the terminating NUL */
+    EV_VALUE = 128, /* bytes of an event's old and new value, with the terminating NUL */
     WHYLEN = 256   /* bytes kept of an HDF5 error detail or failure reason */
 };
 static const double FLUSH_S = 1.0; /* s of wall-clock time between automatic flushes */
 static const char HDF5_SIG[8] = {'\211', 'H', 'D', 'F', '\r', '\n', '\032', '\n'};
 static const char OS_MSG[] = "error message = '"; /* how HDF5 quotes strerror() */
 
-/* One row of /events in memory; the strings are UTF-8 (vlen in the file). */
+/* One row of /events as written (format version 2): fixed-length UTF-8 strings, since
+ * SWMR cannot write variable-length data. */
+typedef struct ev_row {
+    double t; /* s of simulated time */
+    char name[EV_NAME], old[EV_VALUE], nw[EV_VALUE];
+} ev_row;
+
+/* One row of /events of format version 1 (variable-length strings), for reading. */
 typedef struct ev_mem {
     double t; /* s of simulated time */
     char *name, *old, *nw;
 } ev_mem;
 
+/* An attribute set while the file is written in SWMR mode, kept until rec_close. */
+typedef struct pend_attr {
+    int config;      /* 1: of /config, 0: of the root group */
+    char *key, *str; /* str NULL: the value is num */
+    double num;
+} pend_attr;
+
 struct rec_writer {
     char *path;
+    char *tmp;         /* the file's name until it is placed at path (go_live or close) */
+    int force;         /* replace an existing file at path */
     hid_t file, chgrp, config, time_ds, events_ds, str_t, ev_t;
     hid_t dxpl;        /* transfer properties: a small type-conversion buffer (events) */
     hid_t *ch_ds;      /* nch datasets /channels/<NAME> */
@@ -51,6 +77,9 @@ struct rec_writer {
     size_t nbuf;       /* samples in cbuf; the chunk starts at sample n - nbuf */
     size_t ondisk;     /* samples written into the datasets (<= n) */
     int failed;
+    int live;          /* 1 once the file is in SWMR-write mode (first sample or event) */
+    pend_attr *pend;   /* attributes set while live, written at close */
+    size_t npend;
     char why[WHYLEN]; /* reason of the first failure, without the path */
 };
 
@@ -126,18 +155,61 @@ static hid_t str_type(void)
     return t;
 }
 
-/* Compound type of ev_mem {t float64, name, old, new} with string type st, or -1. */
-static hid_t ev_type(hid_t st)
+/* Fixed-length (len bytes, NUL-terminated) UTF-8 string type, or -1. */
+static hid_t fixed_str_type(size_t len)
 {
-    hid_t t = H5Tcreate(H5T_COMPOUND, sizeof(ev_mem));
-    if (t >= 0 && (H5Tinsert(t, "t", offsetof(ev_mem, t), H5T_NATIVE_DOUBLE) < 0 ||
-                   H5Tinsert(t, "name", offsetof(ev_mem, name), st) < 0 ||
-                   H5Tinsert(t, "old", offsetof(ev_mem, old), st) < 0 ||
-                   H5Tinsert(t, "new", offsetof(ev_mem, nw), st) < 0)) {
+    hid_t t = H5Tcopy(H5T_C_S1);
+    if (t >= 0 && (H5Tset_size(t, len) < 0 || H5Tset_cset(t, H5T_CSET_UTF8) < 0 ||
+                   H5Tset_strpad(t, H5T_STR_NULLTERM) < 0)) {
         H5Tclose(t);
         t = -1;
     }
     return t;
+}
+
+/* Compound type {t float64, name, old, new} of a row of size bytes, the strings at the
+ * given offsets of types sn (name) and sv (old, new); or -1. */
+static hid_t ev_compound(size_t size, size_t o_t, size_t o_name, size_t o_old, size_t o_new,
+                         hid_t sn, hid_t sv)
+{
+    hid_t t = sn < 0 || sv < 0 ? -1 : H5Tcreate(H5T_COMPOUND, size);
+    if (t >= 0 && (H5Tinsert(t, "t", o_t, H5T_NATIVE_DOUBLE) < 0 ||
+                   H5Tinsert(t, "name", o_name, sn) < 0 || H5Tinsert(t, "old", o_old, sv) < 0 ||
+                   H5Tinsert(t, "new", o_new, sv) < 0)) {
+        H5Tclose(t);
+        t = -1;
+    }
+    return t;
+}
+
+/* Type of ev_row (fixed-length UTF-8 strings: the file's and memory's) or, for reading,
+ * with the character set of the strings of the file's type ft (HDF5 converts between
+ * string sizes, not between character sets: h5py writes ASCII); or -1. */
+static hid_t ev_type(hid_t ft)
+{
+    hid_t sn = fixed_str_type(EV_NAME), sv = fixed_str_type(EV_VALUE);
+    for (int i = 1; ft >= 0 && i <= 2; i++) {
+        int k = H5Tget_member_index(ft, i == 1 ? "name" : "old");
+        hid_t m = k < 0 ? -1 : H5Tget_member_type(ft, (unsigned)k);
+        H5T_cset_t cs = m < 0 ? H5T_CSET_ERROR : H5Tget_cset(m);
+        if (cs != H5T_CSET_ERROR)
+            H5Tset_cset(i == 1 ? sn : sv, cs);
+        drop(m);
+    }
+    hid_t t = ev_compound(sizeof(ev_row), offsetof(ev_row, t), offsetof(ev_row, name),
+                          offsetof(ev_row, old), offsetof(ev_row, nw), sn, sv);
+    if (sn >= 0)
+        H5Tclose(sn);
+    if (sv >= 0)
+        H5Tclose(sv);
+    return t;
+}
+
+/* Type of ev_mem (variable-length strings of type st, format version 1), or -1. */
+static hid_t ev_type_v1(hid_t st)
+{
+    return ev_compound(sizeof(ev_mem), offsetof(ev_mem, t), offsetof(ev_mem, name),
+                       offsetof(ev_mem, old), offsetof(ev_mem, nw), st, st);
 }
 
 /* Write scalar attribute name of obj (file type ft, memory type mt, value at val).  An
@@ -175,12 +247,11 @@ static int put_str(const rec_writer *w, hid_t obj, const char *name, const char 
     return put_attr(w, obj, name, w->str_t, w->str_t, &v, 0, err, errlen);
 }
 
-/* Write the int64 root attribute n_samples. */
-static int put_count(const rec_writer *w, char *err, size_t errlen)
+/* Write the int64 attribute n_samples of the root group of file f. */
+static int put_count(const rec_writer *w, hid_t f, char *err, size_t errlen)
 {
     int64_t n = (int64_t)w->ondisk; /* samples in the datasets */
-    return put_attr(w, w->file, "n_samples", H5T_STD_I64LE, H5T_NATIVE_INT64, &n, 0, err,
-                    errlen);
+    return put_attr(w, f, "n_samples", H5T_STD_I64LE, H5T_NATIVE_INT64, &n, 0, err, errlen);
 }
 
 /* Create an empty, chunked, extendible 1-D dataset name of type ty under loc, or -1. */
@@ -237,11 +308,10 @@ static int check_args(const char *path, const rec_channel *ch, size_t nch, doubl
     return 0;
 }
 
-/* Close every HDF5 id the writer holds except the file (datasets, groups, types). */
+/* Close every object of the file the writer holds except the file (datasets, groups). */
 static void close_objects(rec_writer *w)
 {
-    hid_t *ids[] = {&w->time_ds, &w->events_ds, &w->config, &w->chgrp, &w->ev_t, &w->str_t,
-                    &w->dxpl};
+    hid_t *ids[] = {&w->time_ds, &w->events_ds, &w->config, &w->chgrp};
     for (size_t c = 0; w->ch_ds && c < w->nch; c++)
         if (w->ch_ds[c] >= 0 && H5Idec_ref(w->ch_ds[c]) >= 0)
             w->ch_ds[c] = -1;
@@ -284,9 +354,30 @@ static int settle(hid_t f, const char *path, char *err, size_t errlen)
     return rc;
 }
 
-/* Free the writer's memory (ids must be closed). */
+/* File access properties of a record: the HDF5 1.10 format (SWMR needs it), or -1. */
+static int latest_fapl(hid_t *fapl)
+{
+    *fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (*fapl >= 0 && H5Pset_libver_bounds(*fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST) >= 0)
+        return 0;
+    drop(*fapl);
+    *fapl = -1;
+    return -1;
+}
+
+/* Free the writer's memory and its types and property list (the file's ids must be
+ * closed). */
 static void writer_free(rec_writer *w)
 {
+    drop(w->ev_t);
+    drop(w->str_t);
+    drop(w->dxpl);
+    for (size_t i = 0; i < w->npend; i++) {
+        free(w->pend[i].key);
+        free(w->pend[i].str);
+    }
+    free(w->pend);
+    free(w->tmp);
     free(w->ch_ds);
     free(w->cbuf);
     free(w->path);
@@ -297,12 +388,13 @@ static void writer_free(rec_writer *w)
 static int make_layout(rec_writer *w, const rec_channel *ch, char *err, size_t errlen)
 {
     char created[32];
-    int ver = 1;
+    int ver = 2; /* 2: HDF5 1.10 format, SWMR, events with fixed-length strings */
     util_utc_iso(created, sizeof created);
     if (put_str(w, w->file, "format", "sarec-record", err, errlen) ||
         put_attr(w, w->file, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT, &ver, 0, err,
                  errlen) ||
-        put_str(w, w->file, "status", "running", err, errlen) || put_count(w, err, errlen) ||
+        put_str(w, w->file, "status", "running", err, errlen) ||
+        put_count(w, w->file, err, errlen) ||
         put_attr(w, w->file, "rate_hz", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &w->rate_hz, 0,
                  err, errlen) ||
         put_str(w, w->file, "sarec_version", SAREC_VERSION, err, errlen) ||
@@ -328,10 +420,12 @@ static int make_layout(rec_writer *w, const rec_channel *ch, char *err, size_t e
 
 static int write_tail(rec_writer *w, char *err, size_t errlen);
 
-/* Write the unfinished chunk, update n_samples and flush the whole file to disk. */
+/* Write the unfinished chunk, update n_samples (before SWMR writing only) and flush the
+ * whole file to disk. */
 static int do_flush(rec_writer *w, char *err, size_t errlen)
 {
-    if ((!w->failed && write_tail(w, err, errlen)) || put_count(w, err, errlen))
+    if ((!w->failed && write_tail(w, err, errlen)) ||
+        (!w->live && put_count(w, w->file, err, errlen)))
         return -1;
     if (flush2(w->file) < 0)
         return h5fail(err, errlen, w->path, "cannot flush");
@@ -353,15 +447,18 @@ static void mark_failed(rec_writer *w, const char *err)
 }
 
 /* Validate, create the file (refusing an existing one unless force) and its layout, flush
- * once; on failure remove what was created.  With force an existing file is replaced only
- * once the new one stands: it is built under a temporary name and renamed over it. */
+ * once; on failure remove what was created.  The file is built under a temporary name,
+ * path.new-PID, and renamed to path when it switches to SWMR writing (or at close if it
+ * never does): so a file at path is always one that opens, and with force an existing
+ * file is replaced only once the new one stands. */
 int rec_open(rec_writer **out, const char *path, int force, const rec_channel *ch,
              size_t nch, double rate_hz, char *err, size_t errlen)
 {
     char eb[128], tmp[4096];
     struct stat st;
     int existed, created = 0;
-    const char *cpath = path;
+    hid_t fapl = -1;
+    const char *cpath = tmp;
     rec_writer *w = NULL;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     if (!out || !path || !path[0])
@@ -372,15 +469,17 @@ int rec_open(rec_writer **out, const char *path, int force, const rec_channel *c
     existed = lstat(path, &st) == 0;
     if (existed && !force)
         return util_err(err, errlen, "%s: cannot create: file exists (use --force)", path);
-    if (!(w = calloc(1, sizeof *w)) || !(w->path = strdup(path)) ||
-        !(w->ch_ds = calloc(nch, sizeof *w->ch_ds)) ||
+    if (!(w = calloc(1, sizeof *w)))
+        return util_err(err, errlen, "%s: out of memory", path);
+    w->file = w->chgrp = w->config = w->time_ds = w->events_ds = w->str_t = w->ev_t = -1;
+    w->dxpl = -1;
+    if (!(w->path = strdup(path)) || !(w->ch_ds = calloc(nch, sizeof *w->ch_ds)) ||
         !(w->cbuf = malloc((nch + 1) * CHUNK * sizeof *w->cbuf))) {
         util_err(err, errlen, "%s: out of memory", path);
         goto fail;
     }
-    w->file = w->chgrp = w->config = w->time_ds = w->events_ds = w->str_t = w->ev_t = -1;
-    /* HDF5's default 1 MiB conversion buffer is zeroed at every converting write (the
-     * vlen events); a few rows need only a little */
+    /* HDF5's default 1 MiB conversion buffer is zeroed at every converting write (an
+     * event); a few rows need only a little */
     w->dxpl = H5Pcreate(H5P_DATASET_XFER);
     if (w->dxpl < 0 || H5Pset_buffer(w->dxpl, 64 * 1024, NULL, NULL) < 0) {
         h5fail(err, errlen, path, "cannot create transfer properties");
@@ -389,27 +488,26 @@ int rec_open(rec_writer **out, const char *path, int force, const rec_channel *c
     for (w->nch = 0; w->nch < nch; w->nch++)
         w->ch_ds[w->nch] = -1;
     w->rate_hz = rate_hz;
-    if (existed) {
-        snprintf(tmp, sizeof tmp, "%s.new-%ld", path, (long)getpid());
-        cpath = tmp;
+    w->force = force;
+    snprintf(tmp, sizeof tmp, "%s.new-%ld", path, (long)getpid());
+    if (!(w->tmp = strdup(tmp))) {
+        util_err(err, errlen, "%s: out of memory", path);
+        goto fail;
     }
-    w->file = H5Fcreate(cpath, H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    w->file = latest_fapl(&fapl) ? -1 : H5Fcreate(cpath, H5F_ACC_EXCL, H5P_DEFAULT, fapl);
+    drop(fapl);
     /* a failed H5Fcreate may still have created the file */
     created = w->file >= 0 || access(cpath, F_OK) == 0;
     if (w->file < 0) {
         h5fail(err, errlen, path, "cannot create");
         goto fail;
     }
-    if ((w->str_t = str_type()) < 0 || (w->ev_t = ev_type(w->str_t)) < 0) {
+    if ((w->str_t = str_type()) < 0 || (w->ev_t = ev_type(-1)) < 0) {
         h5fail(err, errlen, path, "cannot create string types");
         goto fail;
     }
     if (make_layout(w, ch, err, errlen) || do_flush(w, err, errlen))
         goto fail;
-    if (cpath != path && rename(cpath, path) != 0) {
-        util_err(err, errlen, "%s: cannot replace: %s", path, lc_strerror(errno, eb, sizeof eb));
-        goto fail;
-    }
     *out = w;
     return 0;
 fail:
@@ -426,46 +524,75 @@ fail:
     return -1;
 }
 
-/* Write one /config attribute (replacing an existing key of any type). */
-static int put_config(rec_writer *w, const char *key, hid_t ft, hid_t mt, const void *val,
-                      char *err, size_t errlen)
+/* Attribute key of obj (the root group or /config of the open file) = str (a vlen UTF-8
+ * string) or, if str is NULL, num (float64); replaces a key of any type written before. */
+static int write_attr(const rec_writer *w, hid_t obj, const char *key, const char *str,
+                      double num, char *err, size_t errlen)
 {
+    if (str)
+        return put_attr(w, obj, key, w->str_t, w->str_t, &str, 1, err, errlen);
+    return put_attr(w, obj, key, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &num, 1, err, errlen);
+}
+
+/* Set key of /config (config) or of the root group to str or num (see write_attr): now,
+ * or at close once the file is in SWMR mode (a later value of a key replaces an earlier). */
+static int set_attr(rec_writer *w, int config, const char *key, const char *str, double num,
+                    char *err, size_t errlen)
+{
+    pend_attr *p = NULL;
     if (!w)
-        return util_err(err, errlen, "rec_config: no writer");
+        return util_err(err, errlen, "rec_%s: no writer", config ? "config" : "root");
     if (!key || !key[0])
-        return util_err(err, errlen, "%s: config: empty key", w->path);
-    return put_attr(w, w->config, key, ft, mt, val, 1, err, errlen);
+        return util_err(err, errlen, "%s: %s: empty attribute name", w->path,
+                        config ? "config" : "root");
+    if (!w->live)
+        return write_attr(w, config ? w->config : w->file, key, str, num, err, errlen);
+    for (size_t i = 0; i < w->npend && !p; i++)
+        if (w->pend[i].config == config && strcmp(w->pend[i].key, key) == 0)
+            p = &w->pend[i];
+    if (!p) {
+        pend_attr *np = realloc(w->pend, (w->npend + 1) * sizeof *np);
+        if (!np || !(np[w->npend].key = strdup(key))) {
+            if (np)
+                w->pend = np;
+            return util_err(err, errlen, "%s: out of memory", w->path);
+        }
+        w->pend = np;
+        p = &w->pend[w->npend++];
+        p->config = config;
+        p->str = NULL;
+    }
+    char *sv = str ? strdup(str) : NULL;
+    if (str && !sv)
+        return util_err(err, errlen, "%s: out of memory", w->path);
+    free(p->str);
+    p->str = sv;
+    p->num = num;
+    return 0;
 }
 
 /* Root attribute key = val (string), replacing an earlier one. */
 int rec_root_str(rec_writer *w, const char *key, const char *val, char *err, size_t errlen)
 {
-    const char *v = val ? val : "";
-    if (!w || !key || !key[0])
-        return util_err(err, errlen, "rec_root_str: no writer or key");
-    return put_attr(w, w->file, key, w->str_t, w->str_t, &v, 1, err, errlen);
+    return set_attr(w, 0, key, val ? val : "", 0, err, errlen);
 }
 
 /* Root attribute key = val (float64), replacing an earlier one. */
 int rec_root_num(rec_writer *w, const char *key, double val, char *err, size_t errlen)
 {
-    if (!w || !key || !key[0])
-        return util_err(err, errlen, "rec_root_num: no writer or key");
-    return put_attr(w, w->file, key, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &val, 1, err, errlen);
+    return set_attr(w, 0, key, NULL, val, err, errlen);
 }
 
 /* /config attribute key = val as a vlen UTF-8 string. */
 int rec_config_str(rec_writer *w, const char *key, const char *val, char *err, size_t errlen)
 {
-    const char *v = val ? val : "";
-    hid_t st = w ? w->str_t : -1;
-    return put_config(w, key, st, st, &v, err, errlen);
+    return set_attr(w, 1, key, val ? val : "", 0, err, errlen);
 }
 
 /* /config attribute key = val as a float64 scalar. */
 int rec_config_num(rec_writer *w, const char *key, double val, char *err, size_t errlen)
 {
-    return put_config(w, key, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &val, err, errlen);
+    return set_attr(w, 1, key, NULL, val, err, errlen);
 }
 
 /* Extend ds from n to n + k elements and write k values of memory type mt at buf there. */
@@ -506,17 +633,17 @@ static void cut_back(rec_writer *w)
 /* Row r of the chunk buffer (0 = time, 1 + c = channel c). */
 static double *crow(const rec_writer *w, size_t r) { return w->cbuf + r * CHUNK; }
 
-/* Make sure the disk has room for what the file may grow by before the next call: two
+/* Make sure the disk has room for what the file may grow by before the next call: rounds
  * rounds of chunks (a chunk per dataset) and 256 KiB of metadata, reserved past the end of
  * the file (fallocate, keeping its size) where the file system allows, else checked with
  * statvfs.  A full disk is so found before HDF5 has written part of its metadata (which
  * leaves a file that does not open): the writer fails cleanly and close() still fits. */
-static int reserve_space(rec_writer *w, char *err, size_t errlen)
+static int reserve_space(rec_writer *w, size_t rounds, char *err, size_t errlen)
 {
     void *h = NULL;
     struct stat st;
     struct statvfs vs;
-    off_t need = (off_t)(2 * (w->nch + 1) * CHUNK * sizeof(double) + 256 * 1024);
+    off_t need = (off_t)(rounds * (w->nch + 1) * CHUNK * sizeof(double) + 256 * 1024);
     hid_t fapl = H5Fget_access_plist(w->file);
     int fd = -1, e = 0;
     if (fapl >= 0 && H5Pget_driver(fapl) == H5FD_SEC2 && H5Fget_vfd_handle(w->file, fapl, &h) >= 0 && h)
@@ -545,7 +672,7 @@ static int write_chunk(rec_writer *w, char *err, size_t errlen)
     hsize_t off = w->n - w->nbuf, size = w->n;
     if (w->ondisk == w->n)
         return 0;
-    if (reserve_space(w, err, errlen))
+    if (reserve_space(w, 2, err, errlen))
         return -1;
     for (size_t r = 0; r <= w->nch; r++) {
         hid_t ds = r ? w->ch_ds[r - 1] : w->time_ds;
@@ -575,6 +702,42 @@ static int write_chunk(rec_writer *w, char *err, size_t errlen)
  * appended so far. */
 static int write_tail(rec_writer *w, char *err, size_t errlen) { return write_chunk(w, err, errlen); }
 
+/* Give the file its name: rename the temporary file to path, over an existing file only
+ * with force (checked at open, and here again where the file system can: a file that
+ * appeared at path since is kept).  On failure the data stays in the temporary file, which
+ * the message names. */
+static int place(rec_writer *w, char *err, size_t errlen)
+{
+    char eb[128];
+    int r;
+    if (!w->tmp)
+        return 0;
+    r = renameat2(AT_FDCWD, w->tmp, AT_FDCWD, w->path, w->force ? 0 : RENAME_NOREPLACE);
+    if (r != 0 && errno == EINVAL && !w->force)
+        r = rename(w->tmp, w->path); /* no RENAME_NOREPLACE here */
+    if (r != 0)
+        return util_err(err, errlen, "%s: cannot %s: %s (the record is in %s)", w->path,
+                        w->force ? "replace" : "create", lc_strerror(errno, eb, sizeof eb),
+                        w->tmp);
+    free(w->tmp);
+    w->tmp = NULL;
+    return 0;
+}
+
+/* Switch the file to SWMR writing, once, at the first sample or event, and give it its
+ * name: from then on a reader can open it while it grows (h5py: swmr=True), and attributes
+ * wait for close. */
+static int go_live(rec_writer *w, char *err, size_t errlen)
+{
+    if (w->live)
+        return 0;
+    if (H5Fstart_swmr_write(w->file) < 0)
+        return h5fail(err, errlen, w->path, "cannot start SWMR writing");
+    w->live = 1;
+    w->last_flush = util_now();
+    return place(w, err, errlen);
+}
+
 /* Append k samples (t = (n + i) / rate_hz s) through the chunk buffer; whole chunks go to
  * the file as they fill; flush if a second has passed.  Any failure marks the writer
  * failed. */
@@ -597,6 +760,8 @@ int rec_append(rec_writer *w, const double *data, size_t k, size_t stride, char 
                  data ? "stride smaller than block length" : "no data");
         goto fail;
     }
+    if (go_live(w, err, errlen))
+        goto fail;
     for (size_t i = 0; i < k;) {
         size_t take = CHUNK - w->nbuf < k - i ? CHUNK - w->nbuf : k - i;
         double *t = crow(w, 0) + w->nbuf;
@@ -619,12 +784,26 @@ fail:
     return -1;
 }
 
-/* Append one row to /events (t in s of simulated time; NULL old/new are ""). */
+/* Copy the UTF-8 string src (NULL is "") into dst of cap bytes, cut at a character
+ * boundary if longer. */
+static void copy_utf8(char *dst, size_t cap, const char *src)
+{
+    size_t n = src ? strlen(src) : 0;
+    if (n >= cap) {
+        n = cap - 1;
+        while (n > 0 && ((unsigned char)src[n] & 0xC0) == 0x80)
+            n--; /* src[n] continues a character: cut before it */
+    }
+    memcpy(dst, src ? src : "", n);
+    dst[n] = 0;
+}
+
+/* Append one row to /events (t in s of simulated time; NULL old/new are ""; the name is
+ * cut to EV_NAME - 1 bytes, the values to EV_VALUE - 1). */
 int rec_event(rec_writer *w, double t, const char *name, const char *old_val,
               const char *new_val, char *err, size_t errlen)
 {
-    ev_mem e = {t, (char *)name, (char *)(old_val ? old_val : ""),
-                (char *)(new_val ? new_val : "")};
+    ev_row e;
     hsize_t n;
     char own[UTIL_ERRLEN]; /* keeps the failure reason when the caller passes no buffer */
     if (!err || !errlen) {
@@ -635,6 +814,15 @@ int rec_event(rec_writer *w, double t, const char *name, const char *old_val,
         return util_err(err, errlen, "rec_event: no writer");
     if (!name || !name[0])
         return util_err(err, errlen, "%s: event: empty name", w->path);
+    memset(&e, 0, sizeof e);
+    e.t = t;
+    copy_utf8(e.name, sizeof e.name, name);
+    copy_utf8(e.old, sizeof e.old, old_val);
+    copy_utf8(e.nw, sizeof e.nw, new_val);
+    if (!w->failed && go_live(w, err, errlen)) {
+        mark_failed(w, err);
+        return -1;
+    }
     if (write_rows(w, w->events_ds, w->ev_t, &e, w->nev, 1, err, errlen)) {
         mark_failed(w, err);
         n = w->nev;
@@ -662,12 +850,64 @@ int rec_flush(rec_writer *w, char *err, size_t errlen)
     return 0;
 }
 
+/* Write the attributes set while live, status st and n_samples into the open file f. */
+static int write_finals(const rec_writer *w, hid_t f, const char *st, char *err, size_t errlen)
+{
+    int rc = 0;
+    hid_t cfg = -1;
+    for (size_t i = 0; i < w->npend && rc == 0; i++) {
+        const pend_attr *p = &w->pend[i];
+        if (p->config && cfg < 0 && (cfg = H5Gopen2(f, "config", H5P_DEFAULT)) < 0)
+            rc = h5fail(err, errlen, w->path, "cannot open /config");
+        else
+            rc = write_attr(w, p->config ? cfg : f, p->key, p->str, p->num, err, errlen);
+    }
+    drop(cfg);
+    if (rc == 0 && (put_str(w, f, "status", st, err, errlen) || put_count(w, f, err, errlen)))
+        rc = -1;
+    return rc;
+}
+
+/* After SWMR writing has ended (the file closed): reopen the file, not locking it (a
+ * reader may hold it open), and write the final attributes.  If the disk has no room for
+ * them the file is left as it is, readable, with status "running". */
+static int reopen_finals(rec_writer *w, const char *st, char *err, size_t errlen)
+{
+    hbool_t yes = 1;
+    hid_t fapl = -1, f = -1;
+    int rc = -1;
+    if (latest_fapl(&fapl) || H5Pset_file_locking(fapl, 0, 1) < 0) {
+        h5fail(err, errlen, w->path, "cannot reopen to write the final status");
+        goto done;
+    }
+    /* clear the SWMR-write mark if an earlier close left it (private name, as h5clear) */
+    H5Pset(fapl, "clear_status_flags", &yes);
+    if ((f = H5Fopen(w->tmp ? w->tmp : w->path, H5F_ACC_RDWR, fapl)) < 0) {
+        h5fail(err, errlen, w->path, "cannot reopen to write the final status");
+        goto done;
+    }
+    w->file = f;
+    if (reserve_space(w, 0, err, errlen) || write_finals(w, f, st, err, errlen))
+        goto done;
+    if (flush2(f) < 0) {
+        h5fail(err, errlen, w->path, "cannot write the final status");
+        goto done;
+    }
+    rc = 0;
+done:
+    if (f >= 0 && H5Fclose(f) < 0 && rc == 0)
+        rc = h5fail(err, errlen, w->path, "cannot close");
+    w->file = -1;
+    drop(fapl);
+    return rc;
+}
+
 /* Write status (forced to "failed: ..." after a failure) and n_samples, flush, close every
- * id and free w. */
+ * id and free w.  A live (SWMR) file is closed first and reopened for the attributes. */
 int rec_close(rec_writer *w, const char *status, char *err, size_t errlen)
 {
     char st[WHYLEN + 16];
-    int rc = 0;
+    int rc = 0, settled, closed;
     ssize_t left;
     if (!w)
         return 0;
@@ -682,18 +922,24 @@ int rec_close(rec_writer *w, const char *status, char *err, size_t errlen)
     snprintf(st, sizeof st, "%s", status ? status : "completed");
     if (w->failed && strncmp(st, "failed", 6) != 0)
         snprintf(st, sizeof st, "failed: %s", w->why);
-    if (put_str(w, w->file, "status", st, rc ? NULL : err, errlen) ||
-        put_count(w, rc ? NULL : err, errlen))
+    if (!w->live && write_finals(w, w->file, st, rc ? NULL : err, errlen))
         rc = -1;
-    if (settle(w->file, w->path, rc ? NULL : err, errlen))
+    settled = settle(w->file, w->path, rc ? NULL : err, errlen) == 0;
+    if (!settled)
         rc = -1;
     close_objects(w);
     left = H5Fget_obj_count(w->file, H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE |
                                          H5F_OBJ_ATTR | H5F_OBJ_LOCAL);
     if (left != 0 && rc == 0)
         rc = util_err(err, errlen, "%s: internal: %zd hdf5 objects left open", w->path, left);
-    if (H5Fclose(w->file) < 0 && rc == 0)
+    closed = H5Fclose(w->file) >= 0;
+    if (!closed && rc == 0)
         rc = h5fail(err, errlen, w->path, "cannot close");
+    w->file = -1;
+    if (w->live && settled && closed && reopen_finals(w, st, rc ? NULL : err, errlen))
+        rc = -1;
+    if (place(w, rc ? NULL : err, errlen))
+        rc = -1;
     writer_free(w);
     return rc;
 }
@@ -915,19 +1161,32 @@ done:
     return rc;
 }
 
-/* Collect the events table (t, name, old, new) from /events. */
+/* 1 if the string member "name" of compound type ft is of variable length (format
+ * version 1), 0 if fixed (version 2), -1 if there is no such string member. */
+static int ev_is_vlen(hid_t ft)
+{
+    int i = H5Tget_class(ft) == H5T_COMPOUND ? H5Tget_member_index(ft, "name") : -1;
+    hid_t mt = i < 0 ? -1 : H5Tget_member_type(ft, (unsigned)i);
+    int r = mt < 0 || H5Tget_class(mt) != H5T_STRING ? -1 : H5Tis_variable_str(mt) > 0;
+    drop(mt);
+    return r;
+}
+
+/* Collect the events table (t, name, old, new) from /events (either format version). */
 static int read_events(hid_t f, table *t, const char *path, char *err, size_t errlen)
 {
-    int rc = -1;
-    hid_t ds = -1, sp = -1, st = -1, mt = -1;
+    int rc = -1, vlen = -1;
+    hid_t ds = -1, sp = -1, st = -1, mt = -1, ft = -1;
     hssize_t m = 0;
     hsize_t fsize = 0;
-    ev_mem *ev = NULL;
+    void *ev = NULL;
     if (H5Lexists(f, "events", H5P_DEFAULT) <= 0)
         return 0;
     if ((ds = H5Dopen2(f, "events", H5P_DEFAULT)) < 0 || (sp = H5Dget_space(ds)) < 0 ||
-        (m = H5Sget_simple_extent_npoints(sp)) < 0 || (st = str_type()) < 0 ||
-        (mt = ev_type(st)) < 0 || (m > 0 && H5Fget_filesize(f, &fsize) < 0)) {
+        (m = H5Sget_simple_extent_npoints(sp)) < 0 || (ft = H5Dget_type(ds)) < 0 ||
+        (vlen = ev_is_vlen(ft)) < 0 || (st = str_type()) < 0 ||
+        (mt = vlen ? ev_type_v1(st) : ev_type(ft)) < 0 ||
+        (m > 0 && H5Fget_filesize(f, &fsize) < 0)) {
         h5fail(err, errlen, path, "cannot read /events");
         goto done;
     }
@@ -938,7 +1197,7 @@ static int read_events(hid_t f, table *t, const char *path, char *err, size_t er
                  (long long)m);
         goto done;
     }
-    if (m > 0 && (!(ev = calloc((size_t)m, sizeof *ev)) ||
+    if (m > 0 && (!(ev = calloc((size_t)m, vlen ? sizeof(ev_mem) : sizeof(ev_row))) ||
                   H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, ev) < 0)) {
         h5fail(err, errlen, path, "cannot read /events");
         goto done;
@@ -946,15 +1205,19 @@ static int read_events(hid_t f, table *t, const char *path, char *err, size_t er
     rc = 0;
     for (hssize_t i = 0; i < m && rc == 0; i++) {
         char num[32];
-        fmt_num(num, sizeof num, ev[i].t);
-        const char *row[4] = {num, ev[i].name, ev[i].old, ev[i].nw};
+        const ev_mem *e1 = (const ev_mem *)ev + i;
+        const ev_row *e2 = (const ev_row *)ev + i;
+        fmt_num(num, sizeof num, vlen ? e1->t : e2->t);
+        const char *row[4] = {num, vlen ? e1->name : e2->name, vlen ? e1->old : e2->old,
+                              vlen ? e1->nw : e2->nw};
         if (table_add(t, row))
             rc = util_err(err, errlen, "%s: out of memory", path);
     }
-    if (m > 0)
+    if (m > 0 && vlen)
         H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, ev);
 done:
     free(ev);
+    drop(ft);
     drop(mt);
     drop(st);
     drop(sp);
@@ -986,7 +1249,7 @@ int rec_info(const char *path, int csv, char *err, size_t errlen)
         return util_err(err, errlen, "%s: cannot open: is a directory", path);
     if (!rec_is_hdf5(path))
         return util_err(err, errlen, "%s: not an HDF5 file", path);
-    if ((f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT)) < 0)
+    if ((f = h5a_open_read(path)) < 0)
         return h5fail(err, errlen, path, "cannot open");
     if (!(v = attr_text(f, "format")) || strcmp(v, "sarec-record") != 0) {
         util_err(err, errlen, "%s: not a sarec record (%s%s%s)", path,

@@ -20,6 +20,19 @@ def run(*args, check=True, **kw):
     return p
 
 
+def open_record(path):
+    """Open a run record with h5py: plainly, or as a SWMR reader when its writer is still
+    running or was killed (HDF5 then refuses a plain open: "file is already open for
+    write").  Returns (file, how) with how "plain" or "swmr"."""
+    import h5py
+    try:
+        return h5py.File(path, "r"), "plain"
+    except OSError as e:
+        if "already open for write" not in str(e):
+            raise
+    return h5py.File(path, "r", swmr=True), "swmr"
+
+
 def chan(name, unit, sign, group, desc=""):
     return {"name": name, "unit": unit, "sign": sign, "group": group, "description": desc}
 

@@ -1,15 +1,16 @@
 """Crash safety (issue 9): `sarec run --pace 1` killed with SIGKILL at 20 random moments;
-every record opens in h5py and holds every sample up to at most ~1 s of wall time before
-the kill (the writer flushes once a second): n_samples / rate >= elapsed - 1 s - start-up,
-the datasets hold at least n_samples values, time is k / rate and the channel is the
-excitation, exactly, up to n_samples."""
+every record opens in h5py (as a SWMR reader: the writer never cleared its SWMR-write mark)
+and holds every sample up to at most ~1 s of wall time before the kill (the writer
+flushes once a second): n / rate >= elapsed - 1 s - start-up, where n is the samples
+present in /time and every channel (n_samples is written only at close and reads 0);
+time is k / rate and the channel is the excitation, exactly, up to n.  `sarec info` and
+`sarec rms` read the killed records too."""
 import os
 import random
 import signal
 import subprocess
 import time
 
-import h5py
 import numpy as np
 
 import sarectest as st
@@ -30,6 +31,7 @@ print(f"start-up {startup:.3f} s")
 
 rng = random.Random(int(os.environ.get("SAREC_TEST_SEED", "9")))
 worst = 0.0
+hows = set()
 for i in range(20):
     out = f"k{i}.h5"
     delay = rng.uniform(0.05, 3.2)
@@ -45,16 +47,23 @@ for i in range(20):
         assert elapsed < startup + 0.5, f"{out}: no record after {elapsed:.2f} s"
         print(f"{out}: killed at {elapsed:.2f} s, before the record existed")
         continue
-    with h5py.File(out, "r") as f:
+    f, how = st.open_record(out)
+    with f:
         status = f.attrs["status"]
-        n = int(f.attrs["n_samples"])
+        n_attr = int(f.attrs["n_samples"])
         rate = float(f.attrs["rate_hz"])
         t = f["time"][()]
         y = f["channels/HTPOS"][()]
         names = list(f["channels"])
         lens = {len(f["channels/" + c]) for c in names}
     assert status == "running", status
-    assert len(t) >= n and min(lens) >= n, (len(t), lens, n)
+    assert n_attr == 0, n_attr
+    n = min(min(lens), len(t))
+    hows.add(how)
+    if i % 5 == 0:
+        r = st.run("rms", out)
+        assert f"{n} samples" in r.stdout, (n, r.stdout)
+        st.run("info", out)
     assert np.array_equal(t[:n], np.arange(n) / rate)
     assert np.allclose(y[:n], np.sin(2 * np.pi * 2 * t[:n]), atol=1e-12)
     lost = (elapsed - startup) - n / rate  # s of wall time not in the record
@@ -62,4 +71,12 @@ for i in range(20):
     print(f"{out}: killed at {elapsed:.2f} s, {n} samples ({n / rate:.3f} s), lost {lost:.3f} s")
     assert n / rate <= elapsed + 0.05, "more samples than wall time at pace 1"
     assert lost <= 1.0 + 0.25, f"{out}: {lost:.2f} s lost (> ~1 s)"
-print(f"worst loss {worst:.3f} s")
+print(f"worst loss {worst:.3f} s; opened as {sorted(hows)}")
+
+# h5clear -s (hdf5-tools) clears the SWMR-write mark of a killed record for good
+last = max((f"k{i}.h5" for i in range(20) if os.path.exists(f"k{i}.h5")), key=os.path.getsize)
+subprocess.run(["h5clear", "-s", last], check=True)
+f, how = st.open_record(last)
+with f:
+    assert how == "plain" and len(f["time"]) > 0, (how, len(f["time"]))
+print(f"h5clear -s {last}: opens plainly")

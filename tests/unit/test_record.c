@@ -199,7 +199,7 @@ static void test_roundtrip(void **state)
     assert_true(f >= 0);
     get_str(f, "format", s, sizeof s);
     assert_string_equal(s, "sarec-record");
-    assert_true(get_num(f, "format_version", H5T_INTEGER) == 1);
+    assert_true(get_num(f, "format_version", H5T_INTEGER) == 2);
     get_str(f, "status", s, sizeof s);
     assert_string_equal(s, "completed");
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 5009);
@@ -251,19 +251,22 @@ static void test_roundtrip(void **state)
     assert_int_equal(oi.num_attrs, 3);
     H5Gclose(g);
 
-    /* events, read with our own compound type */
+    /* events, read with our own compound type (fixed-length strings, other sizes than
+     * the file's: HDF5 converts) */
     typedef struct {
         double t;
-        char *name, *old, *nw;
+        char name[16], old[16], nw[32];
     } ev;
-    hid_t st = H5Tcopy(H5T_C_S1);
-    H5Tset_size(st, H5T_VARIABLE);
+    hid_t st = H5Tcopy(H5T_C_S1), st2 = H5Tcopy(H5T_C_S1);
+    H5Tset_size(st, 16);
+    H5Tset_size(st2, 32);
     H5Tset_cset(st, H5T_CSET_UTF8);
+    H5Tset_cset(st2, H5T_CSET_UTF8);
     hid_t mt = H5Tcreate(H5T_COMPOUND, sizeof(ev));
     H5Tinsert(mt, "t", offsetof(ev, t), H5T_NATIVE_DOUBLE);
     H5Tinsert(mt, "name", offsetof(ev, name), st);
     H5Tinsert(mt, "old", offsetof(ev, old), st);
-    H5Tinsert(mt, "new", offsetof(ev, nw), st);
+    H5Tinsert(mt, "new", offsetof(ev, nw), st2);
     hid_t ds = H5Dopen2(f, "events", H5P_DEFAULT);
     assert_true(ds >= 0);
     hid_t sp = H5Dget_space(ds);
@@ -278,11 +281,11 @@ static void test_roundtrip(void **state)
     assert_string_equal(e[1].name, "mode");
     assert_string_equal(e[1].old, "");
     assert_string_equal(e[1].nw, "closed-loop");
-    H5Dvlen_reclaim(mt, sp, H5P_DEFAULT, e);
     H5Sclose(sp);
     H5Dclose(ds);
     H5Tclose(mt);
     H5Tclose(st);
+    H5Tclose(st2);
     assert_int_equal(H5Fget_obj_count(f, H5F_OBJ_ALL), 1);
     H5Fclose(f);
     unlink(p);
@@ -312,6 +315,67 @@ static void test_exists_and_force(void **state)
     hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
     assert_true(f >= 0);
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 0);
+    H5Fclose(f);
+
+    /* the file being built is path.new-PID until the first sample: the old one stays */
+    char tmp[600];
+    snprintf(tmp, sizeof tmp, "%s.new-%ld", p, (long)getpid());
+    write_text(p, "precious\n");
+    assert_int_equal(rec_open(&w, p, 1, CH3, 3, 100, err, sizeof err), 0);
+    assert_int_equal(rec_is_hdf5(p), 0);
+    assert_int_equal(rec_is_hdf5(tmp), 1);
+    append_block(w, 0, 3, 3);
+    assert_int_equal(rec_is_hdf5(p), 1);
+    assert_int_not_equal(access(tmp, F_OK), 0);
+    assert_int_equal(rec_close(w, "completed", err, sizeof err), 0);
+
+    /* a file that appears at path meanwhile (no force) is kept; the record is not lost */
+    unlink(p);
+    assert_int_equal(rec_open(&w, p, 0, CH3, 3, 100, err, sizeof err), 0);
+    write_text(p, "precious\n");
+    assert_int_equal(rec_append(w, (double[3]){1, 2, 3}, 1, 1, err, sizeof err), -1);
+    assert_non_null(strstr(err, "file exists"));
+    assert_non_null(strstr(err, tmp));
+    assert_int_equal(rec_close(w, "completed", err, sizeof err), -1);
+    assert_int_equal(rec_is_hdf5(p), 0);
+    assert_int_equal(rec_is_hdf5(tmp), 1);
+    f = H5Fopen(tmp, H5F_ACC_RDONLY, H5P_DEFAULT);
+    assert_true(f >= 0);
+    char s[256];
+    get_str(f, "status", s, sizeof s);
+    assert_true(strncmp(s, "failed: cannot create: file exists", 34) == 0);
+    H5Fclose(f);
+    unlink(tmp);
+    unlink(p);
+}
+
+/* Event strings longer than the fixed fields are cut at a UTF-8 character boundary. */
+static void test_event_cut(void **state)
+{
+    char p[512], err[UTIL_ERRLEN], name[200], val[300];
+    rec_writer *w = NULL;
+    (void)state;
+    pth(p, sizeof p, "cut.h5");
+    for (int i = 0; i < 99; i++)
+        memcpy(name + 2 * i, "\xc3\xa9", 2); /* e acute, 2 bytes */
+    name[198] = 0;
+    memset(val, 'v', 299);
+    val[299] = 0;
+    assert_int_equal(rec_open(&w, p, 0, CH3, 3, 100, err, sizeof err), 0);
+    assert_int_equal(rec_event(w, 0.0, name, val, "x", err, sizeof err), 0);
+    assert_int_equal(rec_close(w, "completed", err, sizeof err), 0);
+    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT), ds = H5Dopen2(f, "events", H5P_DEFAULT);
+    hid_t ft = H5Dget_type(ds);
+    assert_true(ds >= 0 && ft >= 0);
+    char *row = calloc(1, H5Tget_size(ft));
+    assert_true(H5Dread(ds, ft, H5S_ALL, H5S_ALL, H5P_DEFAULT, row) >= 0);
+    const char *nm = row + H5Tget_member_offset(ft, 1), *old = row + H5Tget_member_offset(ft, 2);
+    assert_int_equal(strlen(nm), 62); /* 63 would split a character */
+    assert_memory_equal(nm, name, 62);
+    assert_int_equal(strlen(old), 127);
+    free(row);
+    H5Tclose(ft);
+    H5Dclose(ds);
     H5Fclose(f);
     unlink(p);
 }
@@ -445,11 +509,13 @@ static void test_disk_stays_full(void **state)
     assert_true(strncmp(err, p, strlen(p)) == 0);
     assert_non_null(strstr(err, "no space left on device"));
 
-    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
+    /* the SWMR-write mark stays set (the close could not write it): a SWMR reader */
+    assert_true(H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT) < 0);
+    hid_t f = H5Fopen(p, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
     assert_true(f >= 0);
     get_str(f, "status", s, sizeof s);
     assert_string_equal(s, "running");
-    assert_true(get_num(f, "n_samples", H5T_INTEGER) == 10);
+    assert_true(get_num(f, "n_samples", H5T_INTEGER) == 0); /* written at close */
     double *x = NULL;
     assert_int_equal(get_ds(f, "channels/h", &x), 10);
     assert_true(x[9] == val(1, 9));
@@ -458,7 +524,9 @@ static void test_disk_stays_full(void **state)
     unlink(p);
 }
 
-/* n_samples on disk follows the flushes, so a copy taken mid-run is readable. */
+/* The file on disk follows the flushes, so a copy taken mid-run is readable (by a SWMR
+ * reader: the SWMR-write mark is set) with the samples flushed; n_samples is written at
+ * close (0 until then). */
 static void test_flush(void **state)
 {
     char p[512], snap[512], err[UTIL_ERRLEN], s[256];
@@ -471,11 +539,11 @@ static void test_flush(void **state)
     append_block(w, 0, 7, 7);
     assert_int_equal(rec_flush(w, err, sizeof err), 0);
     copy_file(p, snap);
-    hid_t f = H5Fopen(snap, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t f = H5Fopen(snap, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
     assert_true(f >= 0);
     get_str(f, "status", s, sizeof s);
     assert_string_equal(s, "running");
-    assert_true(get_num(f, "n_samples", H5T_INTEGER) == 7);
+    assert_true(get_num(f, "n_samples", H5T_INTEGER) == 0);
     assert_int_equal(get_ds(f, "channels/beta_cmd", &x), 7);
     assert_true(x[6] == val(2, 6));
     free(x);
@@ -485,9 +553,11 @@ static void test_flush(void **state)
     usleep(1100 * 1000);
     append_block(w, 7, 5, 5);
     copy_file(p, snap);
-    f = H5Fopen(snap, H5F_ACC_RDONLY, H5P_DEFAULT);
+    f = H5Fopen(snap, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
     assert_true(f >= 0);
-    assert_true(get_num(f, "n_samples", H5T_INTEGER) == 12);
+    assert_int_equal(get_ds(f, "time", &x), 12);
+    assert_true(x[11] == 11 / 100.0);
+    free(x);
     H5Fclose(f);
     assert_int_equal(rec_close(w, "interrupted: SIGTERM", err, sizeof err), 0);
     f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -587,7 +657,7 @@ int main(void)
         cmocka_unit_test(test_roundtrip),   cmocka_unit_test(test_exists_and_force),
         cmocka_unit_test(test_failed_open), cmocka_unit_test(test_failed_append),
         cmocka_unit_test(test_io_failure),  cmocka_unit_test(test_disk_stays_full),
-        cmocka_unit_test(test_flush),
+        cmocka_unit_test(test_flush),       cmocka_unit_test(test_event_cut),
         cmocka_unit_test(test_info),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

@@ -1,0 +1,55 @@
+#!/usr/bin/python3
+"""Write the format-version-2 seeds of the record harness (issue 9) into the directory
+given (default tests/fuzz/seeds/record): small records shaped like sarec's (HDF5 1.10
+format, chunked channels, /config, /events with fixed-length strings), one closed
+(v2.h5) and one whose writer died in SWMR mode (swmr.h5, SWMR-write mark set).  sarec's
+own records are ~35 KB a dataset (4096-sample chunks), too large for a fuzz input.
+The version-1 seeds (chunked.h5, contig.h5, latest.h5) were made the same way by hand."""
+import os
+import sys
+
+import h5py
+import numpy as np
+
+out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "seeds", "record")
+EV = np.dtype([("t", "<f8"), ("name", "S64"), ("old", "S128"), ("new", "S128")])
+
+
+def layout(f, n):
+    f.attrs.update({"format": "sarec-record", "format_version": np.int32(2),
+                    "status": "running", "n_samples": np.int64(0), "rate_hz": 1000.0,
+                    "sarec_version": "0.1.0", "created": "2026-12-15T08:00:00Z"})
+    t = f.create_dataset("time", shape=(n,), maxshape=(None,), chunks=(16,), dtype="<f8")
+    t[:] = np.arange(n) / 1000.0
+    t.attrs["units"] = "s"
+    g = f.create_group("channels", track_order=True)
+    for name, unit, grp in (("HTPOS", "deg", "POS"), ("FB4Z", "g", "ACCEL"), ("HTCMD", "deg", "CMD")):
+        d = g.create_dataset(name, shape=(n,), maxshape=(None,), chunks=(16,), dtype="<f8")
+        d[:] = np.sin(2 * np.pi * 2 * np.arange(n) / 1000.0)
+        d.attrs.update({"units": unit, "sign": "ted", "description": name, "group": grp})
+    c = f.create_group("config", track_order=True)
+    c.attrs.update({"plant_name": "seed", "mach": 0.95, "q_psf": 50.0, "seed": "1"})
+    e = f.create_dataset("events", shape=(1,), maxshape=(None,), chunks=(4,), dtype=EV)
+    e[0] = (0.0, b"run", b"stopped", b"running")
+    return e
+
+
+with h5py.File(os.path.join(out, "v2.h5"), "w", libver="latest") as f:
+    e = layout(f, 40)
+    e.resize((2,))
+    e[1] = (0.04, b"run", b"running", b"completed")
+    f.attrs.update({"status": "completed", "outcome": "completed", "n_samples": np.int64(40)})
+
+pid = os.fork()
+if pid == 0:  # the writer that dies in SWMR mode
+    f = h5py.File(os.path.join(out, "swmr.h5"), "w", libver="latest")
+    layout(f, 32)
+    f.swmr_mode = True
+    for ds in (f["time"], *f["channels"].values()):
+        ds.resize((48,))
+        ds[32:] = 0.5
+    f.flush()
+    os._exit(0)
+os.waitpid(pid, 0)
+for n in ("v2.h5", "swmr.h5"):
+    print(n, os.path.getsize(os.path.join(out, n)), "bytes")
