@@ -128,31 +128,11 @@ int cls_plan_make(cls_plan *pl, const ps_set *s, const law_set *law, const act_t
         for (size_t c = 0; c < ny; c++)
             pl->Dd[r * ny + c] = law->Dd[cs * LAW_SENSORS + law->sensor_slot[c]];
     }
-    /* the law's continuous poles, recovered from Tustin: s = (2/h) (z - 1) / (z + 1) */
-    if (nz) {
-        double *zr = malloc(2 * nz * sizeof *zr);
-        if (!zr) {
-            util_err(err, errlen, "out of memory");
-            goto fail;
-        }
-        if (cls_eig(nz, pl->Ad, zr, zr + nz, err, errlen)) {
-            free(zr);
-            goto fail;
-        }
-        for (size_t i = 0; i < nz; i++) {
-            double complex z = zr[i] + I * zr[nz + i], sp = (2 / h) * (z - 1) / (z + 1);
-            if (cabs(sp) >= PI / h) {
-                util_err(err, errlen,
-                         "%s: law %s has a pole at s = %.6g%+.6gi rad/s (%.4g Hz), at or beyond "
-                         "the Nyquist frequency %.4g Hz of the run rate %.6g Hz: Tustin maps it "
-                         "to z = %.4g%+.4gi, far from exp(s h); raise --rate or move the pole",
-                         src, law->info.name, creal(sp), cimag(sp), cabs(sp) / (2 * PI),
-                         0.5 / h, 1 / h, zr[i], zr[nz + i]);
-                free(zr);
-                goto fail;
-            }
-        }
-        free(zr);
+    /* a pole Tustin would misplace at this step was refused by the law host (law.h) */
+    if (!(fabs(law->h - h) <= 1e-12 * h)) {
+        util_err(err, errlen, "%s: law %s was discretized at step %g s, not at the run step %g s",
+                 src, law->info.name, law->h, h);
+        goto fail;
     }
     return 0;
 fail:

@@ -75,8 +75,8 @@ typedef struct cls_sys {
  * configuration than the set's (the law's "B" against the set's "ballasted": first
  * letter or whole word, ignoring case; not compared when the set's configuration is not
  * a name, e.g. a plugin's option string), a sensor or control the set does not have, a
- * surface without an actuator entry, a law pole at or beyond the Nyquist frequency of
- * h (|s| >= pi / h, s recovered from the discrete law), where Tustin distorts it. */
+ * surface without an actuator entry, a law discretized at another step than h.  (A law
+ * pole Tustin would misplace at h is refused by law_open, law.h.) */
 int cls_plan_make(cls_plan *pl, const ps_set *s, const law_set *law, const act_table *acts,
                   double h, char *err, size_t errlen);
 void cls_plan_free(cls_plan *pl);

@@ -500,8 +500,10 @@ int eng_create(engine **out, const eng_config *cfg, char *err, size_t errlen)
                                                     : "q ramp: bad values");
         goto fail;
     }
-    if (e->cfg.ramp) { /* both ends inside the grid, checked now */
-        if (ps_model_at(&e->set, e->cfg.mach, e->cfg.ramp_q1, &e->model, err, errlen))
+    if (e->cfg.ramp) { /* both ends inside the grid and every cell between, checked now */
+        if (ps_model_at(&e->set, e->cfg.mach, e->cfg.ramp_q1, &e->model, err, errlen) ||
+            ps_check_span(&e->set, e->cfg.mach, e->cfg.ramp_q0, e->cfg.ramp_q1, &e->model, err,
+                          errlen))
             goto fail;
         e->cfg.q_psf = e->cfg.ramp_q0;
     }

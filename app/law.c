@@ -3,6 +3,7 @@
 #include "law.h"
 
 #include <cblas.h>
+#include <complex.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +18,20 @@
 /* Below this reciprocal condition number of M = I - (h/2) A the Tustin map is refused. */
 static const double LAW_RCOND_MIN = 1e-12;
 
+/* A law pole at or above this fraction of the Nyquist frequency 1/(2h) is refused.  Tustin
+ * without prewarping maps a continuous pole s to z = (1 + s h/2) / (1 - s h/2), which is
+ * exp(s' h) for s' = (2/h) atanh(s h/2) = s (1 + (s h/2)^2/3 + ...): the pole the discrete
+ * law has is off by about (|s| h/2)^2 / 3 = (pi^2/12) (f/fN)^2 relative, f = |s|/(2 pi) the
+ * pole's frequency (Hz) and fN the Nyquist frequency.  At fN/10 that is 0.8%; at fN/4 4.7%
+ * for an oscillatory pole (its frequency lands low) and 5.7% for a real one (it lands
+ * fast); at fN/2 15% and 35%; a real pole beyond s = -2/h (0.64 fN) lands on the negative
+ * real axis, an oscillation at fN, and one at fN or beyond is no longer the designed law at
+ * all.  A few percent is what a law designer accepts without prewarping, so fN/4: at the
+ * standard 1 kHz a law may have poles up to 125 Hz (the shipped laws' fastest is 7 Hz). */
+static const double LAW_NYQ_FRACTION = 0.25;
+
+static const double LAW_PI = 3.14159265358979323846;
+
 /* Scratch space for one law_open (on the heap: about 50 KB). */
 typedef struct law_work {
     double A[LAW_STATES * LAW_STATES], B[LAW_STATES * LAW_SENSORS];  /* row-major, */
@@ -25,6 +40,8 @@ typedef struct law_work {
     double R[LAW_STATES * (LAW_STATES + LAW_SENSORS)]; /* column-major n x (n+ny): [Ad Bd] */
     double Y[LAW_STATES * LAW_CONTROLS];               /* column-major n x nu: Cd^T */
     double Dd[LAW_CONTROLS * LAW_SENSORS];             /* row-major nu x ny */
+    double E[LAW_STATES * LAW_STATES];                 /* A, overwritten by dgeev */
+    double wr[LAW_STATES], wi[LAW_STATES];             /* the poles of A, rad/s */
     lapack_int ipiv[LAW_STATES];
 } law_work;
 
@@ -248,6 +265,39 @@ static void convert(const law_set *l, double *B, double *C, double *D)
     }
 }
 
+/* Refuse a pole of A (rad/s) at or above LAW_NYQ_FRACTION of the Nyquist frequency of the
+ * step l->h, which the Tustin map would misplace; the message names the fastest pole. */
+static int check_poles(const law_set *l, law_work *w, char *err, size_t errlen)
+{
+    const size_t n = l->n;
+    const double h = l->h;
+    if (n == 0)
+        return 0;
+    memcpy(w->E, w->A, n * n * sizeof *w->E);
+    lapack_int N = (lapack_int)n;
+    lapack_int info = LAPACKE_dgeev(LAPACK_ROW_MAJOR, 'N', 'N', N, w->E, N, w->wr, w->wi, NULL, 1,
+                                    NULL, 1);
+    if (info != 0)
+        return util_err(err, errlen, "%s: field 'A': the poles could not be computed "
+                        "(LAPACKE_dgeev info %d)", l->source, (int)info);
+    size_t k = 0;
+    for (size_t i = 1; i < n; i++)
+        if (hypot(w->wr[i], w->wi[i]) > hypot(w->wr[k], w->wi[k]))
+            k = i;
+    const double f = hypot(w->wr[k], w->wi[k]) / (2 * LAW_PI), fn = 0.5 / h; /* Hz */
+    if (f < LAW_NYQ_FRACTION * fn)
+        return 0;
+    /* where Tustin puts it: z, and the continuous pole ln(z)/h that z stands for */
+    double complex s = w->wr[k] + I * w->wi[k], z = (1 + s * h / 2) / (1 - s * h / 2);
+    double complex sd = clog(z) / h;
+    return util_err(err, errlen, "%s: field 'A': the law has a pole at s = %.6g%+.6gi rad/s "
+                    "(%.4g Hz), at or above %g%% of the Nyquist frequency %g Hz of the rate %g "
+                    "Hz: Tustin maps it to z = %.4g%+.4gi, i.e. s = %.4g%+.4gi rad/s (%.0f%% "
+                    "off); raise the rate above %.4g Hz or move the pole", l->source, w->wr[k],
+                    w->wi[k], f, 100 * LAW_NYQ_FRACTION, fn, 1.0 / h, creal(z), cimag(z),
+                    creal(sd), cimag(sd), 100 * cabs(sd - s) / cabs(s), 2 * f / LAW_NYQ_FRACTION);
+}
+
 /* Tustin-discretize the converted law in w (row-major A n x n, B n x ny, C nu x n,
  * D nu x ny) at step l->h and pad it into l->Ad, Bd, Cd, Dd. */
 static void pack_step(law_set *l);
@@ -293,8 +343,10 @@ static int tustin(law_set *l, law_work *w, char *err, size_t errlen)
         if (!(rcond >= LAW_RCOND_MIN))
             return util_err(err, errlen, "%s: field 'A': the Tustin map at h = %g s is singular "
                             "or ill-conditioned (rcond %.3g < %g): the law has a pole at or "
-                            "near s = 2/h = %g rad/s", l->source, l->h, rcond, LAW_RCOND_MIN,
-                            2.0 / l->h);
+                            "near s = 2/h = %g rad/s, or A is badly scaled", l->source, l->h,
+                            rcond, LAW_RCOND_MIN, 2.0 / l->h);
+        if (check_poles(l, w, err, errlen))
+            return -1;
         if (LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', N, (lapack_int)(n + ny), M, N, ipiv, R, N) ||
             LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'T', N, (lapack_int)nu, M, N, ipiv, Y, N))
             return util_err(err, errlen, "%s: field 'A': Tustin solve failed", l->source);

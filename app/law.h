@@ -25,7 +25,9 @@
  * be converted, a law for another standard, non-finite values, metadata that break the
  * naming convention (lawfile/lawname.h; checked for a plugin only when it gives designer,
  * function, configuration and version), a Tustin map that is singular or ill-conditioned
- * (reciprocal condition number of M below 1e-12: a pole at or near s = 2/h).
+ * (reciprocal condition number of M below 1e-12: a pole at or near s = 2/h), a pole of A
+ * at or above a quarter of the Nyquist frequency of h (|s| >= pi / (4 h)), which Tustin
+ * would misplace by 5% or more (law.c, LAW_NYQ_FRACTION, says why).
  *
  * Stepping uses the standard form (so what runs is what a wind-tunnel computer would
  * load).  Ownership: law_set owns its plugin, instance and matrices; law_free releases.

@@ -264,21 +264,157 @@ static int locate(const double *g, uint32_t n, double v, int *lo, double *frac, 
     return -1;
 }
 
-/* md += w * (model at grid point), in plant units, through a scratch model. */
-static int accumulate(const ps_set *s, int im, int iq, double w, ps_model *md, ps_model *tmp,
-                      char *err, size_t errlen)
+/* Interpolating between two grid points needs the same state basis at both: for a modal
+ * model the same modes in the same order with mode shapes of the same sign.  The cheap
+ * test: for each state, the cosine between its columns of C at the two points, each output
+ * row first divided by its larger norm at the two points (so outputs count alike whatever
+ * their units, and the test does not depend on the plant's units).  A mode shape of the
+ * other sign gives about -1, two modes swapped the correlation of two different shapes.
+ * Below PS_BASIS_COS_MIN the pair is refused.  On the shipped S4T sets (every pair of
+ * neighbours bilinear interpolation mixes, diagonals included) the smallest cosine is
+ * 0.80 (nominal, q11dot between M 1.0 q 250 and M 1.1 q 245; 0.92 for ballasted and alt),
+ * the median of the per-pair minima 0.997: 0.5 leaves margin and still catches any sign
+ * flip and a swap of modes whose output views correlate less than that.
+ * Not compared: a column below PS_BASIS_TINY of the largest at either point (nothing to
+ * compare, e.g. an aerodynamic lag at q = 0), and states no surface input (POS, RAT,
+ * ACC, CMD) drives, directly or through other states: gust filters and gust delays,
+ * whose effect on the outputs may change sign with Mach (it does in the shipped sets
+ * across Mach 1, where the supersonic blend moves the aerodynamic centre). */
+static const double PS_BASIS_COS_MIN = 0.5;
+static const double PS_BASIS_TINY = 1e-6;
+
+/* 1 if plant input j is a disturbance (gust or noise), which no surface moves. */
+static int disturbance_input(const ps_set *s, size_t j)
 {
-    if (w == 0)
-        return 0;
-    if (fetch_point(s, im, iq, tmp, err, errlen))
-        return -1;
+    int g = s->in_std[j]->group;
+    return g == SAREC_GROUP_WG || g == SAREC_GROUP_WGDOT || g == SAREC_GROUP_NOISE;
+}
+
+/* The states a surface input drives, directly (B) or through other states (A), at a or
+ * b: drv[j] = 1.  queue: n scratch. */
+static void surface_driven(const ps_set *s, const ps_model *a, const ps_model *b,
+                           unsigned char *drv, size_t *queue)
+{
+    const size_t n = s->n, m = s->m;
+    size_t head = 0, tail = 0;
+    for (size_t j = 0; j < n; j++) {
+        drv[j] = 0;
+        for (size_t c = 0; c < m && !drv[j]; c++)
+            if (!disturbance_input(s, c) && (a->B[j * m + c] != 0 || b->B[j * m + c] != 0))
+                drv[j] = 1;
+        if (drv[j])
+            queue[tail++] = j;
+    }
+    while (head < tail) { /* k drives j when A[j][k] != 0 */
+        size_t k = queue[head++];
+        for (size_t j = 0; j < n; j++)
+            if (!drv[j] && (a->A[j * n + k] != 0 || b->A[j * n + k] != 0)) {
+                drv[j] = 1;
+                queue[tail++] = j;
+            }
+    }
+}
+
+/* Refuse interpolating between grid points a = (am, aq) and b = (bm, bq) (models in plant
+ * units) when their state bases differ (see PS_BASIS_COS_MIN); where: the flight
+ * condition asked for. */
+static int check_basis(const ps_set *s, const ps_model *a, int am, int aq, const ps_model *b,
+                       int bm, int bq, const char *where, char *err, size_t errlen)
+{
+    const size_t n = s->n, p = s->p;
+    double *rs = malloc((p + 3 * n) * sizeof *rs), *na = rs + p, *nb = na + n, *dot = nb + n;
+    size_t *queue = malloc(n * sizeof *queue);
+    unsigned char *drv = malloc(n);
+    int rc = 0;
+    if (!rs || !queue || !drv) {
+        rc = util_err(err, errlen, "%s: out of memory", s->source);
+        goto done;
+    }
+    for (size_t i = 0; i < p; i++) {
+        double sa = 0, sb = 0;
+        for (size_t j = 0; j < n; j++) {
+            sa += a->C[i * n + j] * a->C[i * n + j];
+            sb += b->C[i * n + j] * b->C[i * n + j];
+        }
+        rs[i] = sqrt(sa > sb ? sa : sb);
+    }
+    double amax = 0, bmax = 0;
+    for (size_t j = 0; j < n; j++) {
+        double sa = 0, sb = 0, sab = 0;
+        for (size_t i = 0; i < p; i++) {
+            if (rs[i] == 0)
+                continue;
+            double x = a->C[i * n + j] / rs[i], y = b->C[i * n + j] / rs[i];
+            sa += x * x, sb += y * y, sab += x * y;
+        }
+        na[j] = sqrt(sa), nb[j] = sqrt(sb), dot[j] = sab;
+        amax = na[j] > amax ? na[j] : amax;
+        bmax = nb[j] > bmax ? nb[j] : bmax;
+    }
+    surface_driven(s, a, b, drv, queue);
+    size_t worst = n;
+    double wc = PS_BASIS_COS_MIN;
+    for (size_t j = 0; j < n; j++) {
+        if (!drv[j] || !(na[j] > PS_BASIS_TINY * amax) || !(nb[j] > PS_BASIS_TINY * bmax))
+            continue;
+        double c = dot[j] / (na[j] * nb[j]);
+        if (!(c >= wc)) {
+            wc = c;
+            worst = j;
+        }
+    }
+    if (worst < n) {
+        const char *nm = s->info.state_names ? s->info.state_names[worst] : NULL;
+        rc = util_err(err, errlen, "%s: %s: cannot interpolate between grid points (Mach %g, q "
+                      "%g psf) and (Mach %g, q %g psf): their state bases differ at state %zu "
+                      "'%s' (cosine of its columns of C %.3f < %g: a mode shape of the other "
+                      "sign, or modes in another order); run at a grid point or fix the set",
+                      s->source, where, s->info.mach[am], s->info.q_psf[aq], s->info.mach[bm],
+                      s->info.q_psf[bq], worst, nm ? nm : "?", wc, PS_BASIS_COS_MIN);
+    }
+done:
+    free(rs);
+    free(queue);
+    free(drv);
+    return rc;
+}
+
+/* md = the bilinear mix of the corners (cm[k], cq[k]) with weights w[k] (k < 4; a weight of
+ * 0 leaves its corner out), in plant units, after checking that every two corners used
+ * share a state basis. */
+static int interpolate(const ps_set *s, const int *cm, const int *cq, const double *w,
+                       ps_model *md, const char *where, char *err, size_t errlen)
+{
+    ps_model pt[4];
+    int rc = -1, used[4], nu = 0;
+    memset(pt, 0, sizeof pt);
+    for (int k = 0; k < 4; k++)
+        if (w[k] != 0) {
+            if (ps_model_alloc(&pt[nu], s, err, errlen) ||
+                fetch_point(s, cm[k], cq[k], &pt[nu], err, errlen))
+                goto done;
+            used[nu++] = k;
+        }
+    for (int x = 0; x < nu; x++)
+        for (int y = x + 1; y < nu; y++)
+            if (check_basis(s, &pt[x], cm[used[x]], cq[used[x]], &pt[y], cm[used[y]],
+                            cq[used[y]], where, err, errlen))
+                goto done;
     double *dst[4] = {md->A, md->B, md->C, md->D};
-    const double *src[4] = {tmp->A, tmp->B, tmp->C, tmp->D};
     const size_t lens[4] = {md->n * md->n, md->n * md->m, md->p * md->n, md->p * md->m};
     for (int k = 0; k < 4; k++)
-        for (size_t i = 0; i < lens[k]; i++)
-            dst[k][i] += w * src[k][i];
-    return 0;
+        memset(dst[k], 0, lens[k] * sizeof(double));
+    for (int x = 0; x < nu; x++) {
+        const double *src[4] = {pt[x].A, pt[x].B, pt[x].C, pt[x].D};
+        for (int k = 0; k < 4; k++)
+            for (size_t i = 0; i < lens[k]; i++)
+                dst[k][i] += w[used[x]] * src[k][i];
+    }
+    rc = 0;
+done:
+    for (int k = 0; k < 4; k++)
+        ps_model_free(&pt[k]);
+    return rc;
 }
 
 int ps_model_at(const ps_set *s, double mach, double q_psf, ps_model *md, char *err,
@@ -308,24 +444,14 @@ int ps_model_at(const ps_set *s, double mach, double q_psf, ps_model *md, char *
         if (out_q)
             return util_err(err, errlen, "%s: q %g psf is outside the grid %g..%g psf", s->source,
                             q_psf, in->q_psf[0], in->q_psf[in->n_q - 1]);
-        ps_model tmp;
-        if (ps_model_alloc(&tmp, s, err, errlen))
-            return -1;
-        memset(md->A, 0, md->n * md->n * sizeof(double));
-        memset(md->B, 0, md->n * md->m * sizeof(double));
-        memset(md->C, 0, md->p * md->n * sizeof(double));
-        memset(md->D, 0, md->p * md->m * sizeof(double));
-        int im1 = em ? im : im + 1, iq1 = eq ? iq : iq + 1, rc = 0;
+        int im1 = em ? im : im + 1, iq1 = eq ? iq : iq + 1;
         if (em)
             fm = 0;
         if (eq)
             fq = 0;
-        rc = accumulate(s, im, iq, (1 - fm) * (1 - fq), md, &tmp, err, errlen) ||
-             accumulate(s, im1, iq, fm * (1 - fq), md, &tmp, err, errlen) ||
-             accumulate(s, im, iq1, (1 - fm) * fq, md, &tmp, err, errlen) ||
-             accumulate(s, im1, iq1, fm * fq, md, &tmp, err, errlen);
-        ps_model_free(&tmp);
-        if (rc)
+        const int cm[4] = {im, im1, im, im1}, cq[4] = {iq, iq, iq1, iq1};
+        const double w[4] = {(1 - fm) * (1 - fq), fm * (1 - fq), (1 - fm) * fq, fm * fq};
+        if (interpolate(s, cm, cq, w, md, where, err, errlen))
             return -1;
         md->how = PS_INTERPOLATED;
     }
@@ -333,4 +459,20 @@ int ps_model_at(const ps_set *s, double mach, double q_psf, ps_model *md, char *
     md->q_psf = q_psf;
     md->im = md->iq = -1;
     return convert(s, md, where, err, errlen);
+}
+
+int ps_check_span(const ps_set *s, double mach, double q0, double q1, ps_model *md, char *err,
+                  size_t errlen)
+{
+    const sarec_plant_info *in = &s->info;
+    double lo = q0 < q1 ? q0 : q1, hi = q0 < q1 ? q1 : q0;
+    if (s->api->at)
+        return 0;
+    for (uint32_t i = 0; i + 1 < in->n_q; i++) {
+        double a = in->q_psf[i] > lo ? in->q_psf[i] : lo;
+        double b = in->q_psf[i + 1] < hi ? in->q_psf[i + 1] : hi;
+        if (b > a && ps_model_at(s, mach, 0.5 * (a + b), md, err, errlen))
+            return -1;
+    }
+    return 0;
 }

@@ -62,8 +62,19 @@ int ps_model_point(const ps_set *s, int im, int iq, ps_model *md, char *err, siz
 
 /* The model at (mach, q): the grid point if (mach, q) is one (to 1e-9), else the plugin's
  * own at() if it has one, else bilinear interpolation of A, B, C, D between the four
- * surrounding grid points.  Outside the grid: -1 with the grid's range in err. */
+ * surrounding grid points.  Outside the grid: -1 with the grid's range in err.  Refused
+ * (-1, naming the two grid points and the state): interpolating between grid points whose
+ * state bases differ -- a state, driven by a surface input directly or through other
+ * states, whose column of C (output rows scaled to unit norm) has a cosine below 0.5
+ * between the two points: a mode shape of the other sign, modes in another order
+ * (plantset.c, PS_BASIS_COS_MIN, says why). */
 int ps_model_at(const ps_set *s, double mach, double q_psf, ps_model *md, char *err,
                 size_t errlen);
+
+/* Check, before a q ramp at mach between q0 and q1 (psf), every grid cell the ramp will
+ * interpolate in as ps_model_at does; md is scratch (left holding some model of the
+ * span).  0 for a plugin with its own at(). */
+int ps_check_span(const ps_set *s, double mach, double q0, double q1, ps_model *md, char *err,
+                  size_t errlen);
 
 #endif

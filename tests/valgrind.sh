@@ -61,6 +61,14 @@ vg flutter flutter "$P" --mach 0.5
 vg psd psd open.h5 --block 256 --csv
 vg rms rms closed.h5
 vg batch batch small.plan -j 1 --quiet
+# a record whose writer was killed in SWMR mode: read as a SWMR reader
+"$S" run --set act=ideal --plant p.plant --point 0,0 --duration 30 --pace 1 --excite sine:HT:1:2 \
+  --out killed.h5 --quiet & kpid=$!
+sleep 1.5; kill -KILL $kpid; wait $kpid 2>/dev/null
+vg info_killed info killed.h5
+vg rms_killed rms killed.h5
+vg frf frf open.h5 --input FLAPPOS --output TSTEZ --block 256 --analytic --csv
+vg stability stability "$S4T" --law "$LAW" --mach 0.8 --q-from 0 --q-to 100 --q-step 50 --no-refine --csv
 cd /
 rm -rf "$dir"
 [ -n "$failed" ] && echo "valgrind failures:$failed"

@@ -323,7 +323,8 @@ def bad_input(path, law):
     Bx = np.vstack([law["B"], [[4000.0]]])
     Cx = np.hstack([law["C"], [[1e-3]]])
     write_text("nyq.txt", law, A=A, B=Bx, C=Cx, states=law["states"] + ["fast"])
-    st.run("law", "pack", "nyq.txt", "-o", "nyq.law", "--force")
+    # (packed at the rate it is meant for: the law host refuses it at 1 kHz, law.h)
+    st.run("law", "pack", "nyq.txt", "-o", "nyq.law", "--force", "--rate", 10000)
     for cmd in (["stability", PLANT, "--law", "nyq.law", "--mach", 0.95],
                 ["sigma", PLANT, "--law", "nyq.law", "--mach", 0.95, "--q", 30]):
         p = st.run(*cmd, check=False)

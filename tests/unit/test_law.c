@@ -687,6 +687,23 @@ static void test_refuse_std_tustin(void **state)
     s.A[0] = 2.0 / H * (1 + 1e-14);
     refuse(&s, "nearpole.law", "ill-conditioned", NULL);
     spec_default(&s);
+    s.A[1] = 1e12; /* poles -10, -40 rad/s, but M = I - (h/2) A is far from normal */
+    refuse(&s, "nonnormal.law", "ill-conditioned", NULL);
+    /* a pole at or above a quarter of the Nyquist frequency (125 Hz at 1 kHz) */
+    spec_default(&s);
+    s.A[3] = -2 * M_PI * 130;
+    refuse(&s, "fast.law", "field 'A'", "(130 Hz)", "25% of the Nyquist frequency 500 Hz",
+           "raise the rate above 1040 Hz", NULL);
+    spec_default(&s);
+    s.A[0] = 0, s.A[1] = 1, s.A[2] = -pow(2 * M_PI * 600, 2), s.A[3] = -2 * 0.1 * 2 * M_PI * 600;
+    refuse(&s, "beyond.law", "field 'A'", "(600 Hz)", "Nyquist frequency 500 Hz", NULL);
+    spec_default(&s);
+    s.A[3] = -2 * M_PI * 120; /* just below: accepted */
+    law_set *ok = calloc(1, sizeof *ok);
+    open_ok(ok, &s, "below.law");
+    law_free(ok);
+    free(ok);
+    spec_default(&s);
     const char *path = write_law(&s, "h.law");
     assert_int_not_equal(law_open(l, path, &fx.ls, 0.0, err, sizeof err), 0);
     assert_non_null(strstr(err, "positive"));
