@@ -86,11 +86,15 @@ static bp_axis *new_axis(bp_plan *p, const char *key, const char *label, int lin
 static int add_value(bp_axis *a, const char *show, const char *opt0, const char *arg0,
                      const char *opt1, const char *arg1)
 {
-    bp_value *v = realloc(a->v, (a->n + 1) * sizeof *v);
-    if (!v)
-        return -1;
-    a->v = v;
-    v += a->n++;
+    bp_value *v;
+    if (a->n == a->cap) { /* grow by doubling: a 100000-seed axis is 17 reallocations */
+        size_t cap = a->cap ? 2 * a->cap : 8;
+        if (!(v = realloc(a->v, cap * sizeof *v)))
+            return -1;
+        a->v = v;
+        a->cap = cap;
+    }
+    v = a->v + a->n++;
     v->show = sdup(show);
     v->opt[0] = opt0;
     v->opt[1] = opt1;

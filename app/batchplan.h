@@ -41,7 +41,7 @@ typedef struct bp_axis {
     int line;
     char key[16];        /* the plan key: seeds, point, mach, q, law1, set, ... */
     char label[80];      /* settings name: seed, point, mach, turb_sel, 5:cmd_fdbk, ... */
-    size_t n;
+    size_t n, cap;       /* values, and room for them in v */
     bp_value *v;
 } bp_axis;
 

@@ -4,11 +4,22 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+/* Attempts at reading a piece of metadata whose checksum fails, as a SWMR reader (HDF5's
+ * default is 100, waiting longer each time: minutes on a damaged file).  A writer's
+ * flush is over in milliseconds; sarec's flushes are a second apart. */
+enum { SWMR_READ_ATTEMPTS = 8 };
+
 hid_t h5a_open_read(const char *path)
 {
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT), fapl;
+    if (f >= 0)
+        return f;
     /* HDF5 refuses a plain open of a file whose SWMR-write mark is set */
-    return f >= 0 ? f : H5Fopen(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
+    fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fapl >= 0 && H5Pset_metadata_read_attempts(fapl, SWMR_READ_ATTEMPTS) >= 0)
+        f = H5Fopen(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
+    h5a_drop(fapl);
+    return f;
 }
 
 void h5a_drop(hid_t id)

@@ -120,17 +120,29 @@ static int grid(rd *r, char **tok, int ntok, const char *field, char rule, doubl
     return 0;
 }
 
+/* The number of values from..to by step (step > 0) into *k; at most PG_MAX_GRID, counted
+ * as a double first (a tiny step makes it too large for an int). */
+static int range_count(rd *r, int line, const char *field, double from, double to,
+                       double step, int *k)
+{
+    double kd = floor((to - from) / step + 1e-9) + 1;
+    if (!(kd <= PG_MAX_GRID))
+        return fail(r, line, field, "more than %d values", PG_MAX_GRID);
+    *k = (int)kd;
+    return 0;
+}
+
 /* Fill a range from..to by step. */
 static int range(rd *r, char **tok, int ntok, const char *field, double *a, int *n)
 {
     double v[3];
+    int k = 0;
     if (nums(r, tok, ntok, "from:n to:p step:p", v))
         return -1;
     if (v[1] <= v[0])
         return fail(r, r->line, field, "grid not increasing (to %g <= from %g)", v[1], v[0]);
-    int k = (int)floor((v[1] - v[0]) / v[2] + 1e-9) + 1;
-    if (k > PG_MAX_GRID)
-        return fail(r, r->line, field, "more than %d values", PG_MAX_GRID);
+    if (range_count(r, r->line, field, v[0], v[1], v[2], &k))
+        return -1;
     for (int i = 0; i < k; i++)
         a[i] = v[0] + i * v[2];
     *n = k;
@@ -598,9 +610,9 @@ static int check(rd *r, const char *path, int last)
     if (r->speed_grid) {
         if (!d->fixed_density)
             return fail(r, r->sp_line, "speed_range", "needs 'fluid fixed RHO'");
-        int k = (int)floor((r->sp_to - r->sp_from) / r->sp_step + 1e-9) + 1;
-        if (k > PG_MAX_GRID)
-            return fail(r, r->sp_line, "speed_range", "more than %d values", PG_MAX_GRID);
+        int k = 0;
+        if (range_count(r, r->sp_line, "speed_range", r->sp_from, r->sp_to, r->sp_step, &k))
+            return -1;
         for (int i = 0; i < k; i++) {
             double U = r->sp_from + i * r->sp_step;
             d->q_psf[i] = 0.5 * d->rho * U * U / PG_PSF;

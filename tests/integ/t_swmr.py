@@ -2,7 +2,7 @@
 a second process opens the record in h5py with swmr=True while the run goes, refreshes
 /time, a channel and /events every 0.2 s and sees them grow, never more than ~1 s (the
 flush interval) plus start-up behind the wall clock, with exactly the right values; `sarec
-info` and `sarec rms` read the live record; the writer finishes cleanly (exit 0) with the
+info` and `sarec rms` read the live record at every poll; the writer finishes cleanly (exit 0) with the
 reader still holding the file, after which a plain open shows status completed and
 n_samples = 6000."""
 import subprocess
@@ -51,12 +51,13 @@ while w.poll() is None and time.monotonic() - t0 < 5.0:
     if now > 2.0:
         assert n / rate >= now - t_open - 1.3, f"{n} samples at {now:.2f} s: more than ~1 s behind"
     seen.append(n)
-    if n > 0 and not live_checked:
+    if n > 0:  # sarec's own readers on the live file, at every poll (racing its flushes)
         r = st.run("rms", "live.h5")
         assert "samples" in r.stdout, r.stdout
         i = st.run("info", "live.h5")
         assert "running" in i.stdout, i.stdout
-        print("live rms:", r.stdout.splitlines()[0])
+        if not live_checked:
+            print("live rms:", r.stdout.splitlines()[0])
         live_checked = True
     time.sleep(0.2)
 print("lengths seen:", sorted(set(seen)))
