@@ -109,18 +109,16 @@ static void flutter_usage(FILE *f)
             "  --plant-options STR   option string for a plant plugin\n");
 }
 
-/* One Mach: locus, boundary, row. */
+/* One Mach: boundary (from the locus as far up q as it needs), row. */
 static int flutter_one(const ps_set *s, plant_ctx *ctx, double mach, int refine, int csv,
                        stab_result *res, double *f0, char *err, size_t errlen)
 {
     stab_locus L;
-    if (locus_at(s, ctx, mach, &L, err, errlen))
+    ctx->s = s;
+    ctx->mach = mach;
+    if (stab_flutter(&L, s->n, s->info.q_psf, s->info.n_q, plant_A, ctx, refine, res, err,
+                     errlen))
         return -1;
-    int rc = stab_boundary(&L, refine ? plant_A : NULL, ctx, res, err, errlen);
-    if (rc) {
-        stab_locus_free(&L);
-        return -1;
-    }
     const stab_crossing *fl = &res->flutter, *dv = &res->divergence;
     *f0 = fl->found ? L.mode_freq0[fl->mode] : 0.0;
     const char *located = !refine ? "grid" : s->api->at ? "plugin" : "interpolated";

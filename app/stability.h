@@ -31,10 +31,11 @@
  * the quantity of a V-g plot; it vanishes where Re does) and of Re for divergence (zeta
  * of a real root is +-1 and cannot be interpolated); the frequency is interpolated with
  * the same weight.  With a model function, the bracket is then refined (Illinois
- * regula falsi on the same quantity, the mode followed by eigenvector similarity) on
- * models evaluated between the grid points.  A mode already unstable at the first q is
- * not a crossing there; it is listed in unstable0 (and counts as crossing only if it
- * becomes stable and then unstable again).
+ * regula falsi on the same quantity, to 1e-7 relative in q) on models evaluated between
+ * the grid points, the mode followed there by its eigenvalue where the nearest root to
+ * the prediction is unambiguous, else by eigenvector similarity from the stable side.
+ * A mode already unstable at the first q is not a crossing there; it is listed in
+ * unstable0 (and counts as crossing only if it becomes stable and then unstable again).
  *
  * Ownership: a stab_locus owns its arrays (stab_locus_free).  Failure: -1 and one line in
  * err (a failing model function's message, or the LAPACK error with the q).
@@ -122,5 +123,14 @@ void stab_locus_free(stab_locus *L);
  * only; else the bracket is refined on refine_fn's models to 1e-7 relative in q. */
 int stab_boundary(const stab_locus *L, stab_model_fn refine_fn, void *ctx, stab_result *r,
                   char *err, size_t errlen);
+
+/* The boundaries stab_boundary finds on the locus of stab_locus_compute (the same result;
+ * refine: on fn's models), for less work: the locus is tracked up the q grid only as far
+ * as the lowest crossing of each kind, or until no q above could end one -- the q above
+ * are solved for eigenvalues alone, and a q where no root is even close to unstable ends
+ * no crossing.  L receives the tracked part (L->nq <= nq; it holds every mode r names);
+ * on failure L is freed. */
+int stab_flutter(stab_locus *L, size_t n, const double *q, size_t nq, stab_model_fn fn,
+                 void *ctx, int refine, stab_result *r, char *err, size_t errlen);
 
 #endif

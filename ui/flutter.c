@@ -42,9 +42,7 @@ static int compute(const fl_key *k, fl_result *r)
     stab_result res;
     if (ps_model_alloc(&c.md, &s, err, sizeof err))
         goto done;
-    if (stab_locus_compute(&L, s.n, s.info.q_psf, s.info.n_q, model_A, &c, err, sizeof err))
-        goto done;
-    if (stab_boundary(&L, model_A, &c, &res, err, sizeof err))
+    if (stab_flutter(&L, s.n, s.info.q_psf, s.info.n_q, model_A, &c, 1, &res, err, sizeof err))
         goto done;
     r->found = res.flutter.found;
     r->q_psf = res.flutter.q_psf;

@@ -265,6 +265,113 @@ static void test_boundaries(void **state)
     stab_locus_free(&L);
 }
 
+/* ---- stab_flutter: the boundaries of stab_locus_compute + stab_boundary from less */
+
+/* The same crossings, mode numbers and flags, to the bit. */
+static void assert_same_result(const stab_result *a, const stab_result *b)
+{
+    const stab_crossing *ca[2] = {&a->flutter, &a->divergence};
+    const stab_crossing *cb[2] = {&b->flutter, &b->divergence};
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(ca[i]->found, cb[i]->found);
+        assert_true(ca[i]->q_psf == cb[i]->q_psf);
+        assert_true(ca[i]->freq_hz == cb[i]->freq_hz);
+        assert_int_equal(ca[i]->mode, cb[i]->mode);
+        assert_int_equal(ca[i]->refined, cb[i]->refined);
+    }
+    assert_int_equal(a->n_unstable0, b->n_unstable0);
+    for (size_t i = 0; i < a->n_unstable0 && i < STAB_MAX_UNSTABLE0; i++)
+        assert_int_equal(a->unstable0[i], b->unstable0[i]);
+}
+
+/* stab_flutter against the whole locus on fn over q; returns the q points it tracked. */
+static size_t check_flutter(size_t n, const double *q, size_t nq, stab_model_fn fn, void *ctx,
+                            stab_result *res)
+{
+    char err[UTIL_ERRLEN];
+    stab_locus L, P;
+    stab_result full;
+    size_t tracked = 0;
+    assert_int_equal(stab_locus_compute(&L, n, q, nq, fn, ctx, err, sizeof err), 0);
+    for (int refine = 0; refine < 2; refine++) {
+        assert_int_equal(stab_boundary(&L, refine ? fn : NULL, ctx, &full, err, sizeof err), 0);
+        assert_int_equal(stab_flutter(&P, n, q, nq, fn, ctx, refine, res, err, sizeof err), 0);
+        assert_same_result(&full, res);
+        assert_true(P.nq >= 1 && P.nq <= nq);
+        assert_true(P.n_modes <= L.n_modes);
+        for (size_t i = 0; i < P.n_modes; i++) { /* a prefix of the same locus */
+            assert_int_equal(P.mode_first[i], L.mode_first[i]);
+            assert_true(P.mode_freq0[i] == L.mode_freq0[i]);
+            assert_int_equal(P.mode_state[i], L.mode_state[i]);
+        }
+        tracked = P.nq;
+        stab_locus_free(&P);
+    }
+    stab_locus_free(&L);
+    return tracked;
+}
+
+/* The 5-state family with a second-order filter (states 5, 6) feeding it: A is block
+ * triangular, the filter's root its own block.  Its damping 0.02 - 0.0004 (q - 10.5)
+ * crosses 0 at q 60.5 (8 Hz). */
+enum { NF = N + 2 };
+
+static int filtered_A(void *ctx, double q, double *A, char *err, size_t errlen)
+{
+    double A5[N * N], w = TWO_PI * 8.0, z = 0.02 - 0.0004 * (q - 10.5);
+    if (family_A(ctx, q, A5, err, errlen))
+        return -1;
+    memset(A, 0, NF * NF * sizeof *A);
+    for (int i = 0; i < N; i++) {
+        for (int j = 0; j < N; j++)
+            A[i * NF + j] = A5[i * N + j];
+        A[i * NF + 5] = 0.1 * (i + 1); /* the filter feeds the structure ... */
+        A[i * NF + 6] = -0.05 * i;
+    }
+    A[5 * NF + 6] = 1.0; /* ... and nothing feeds the filter */
+    A[6 * NF + 5] = -w * w;
+    A[6 * NF + 6] = -2.0 * z * w;
+    return 0;
+}
+
+static void test_flutter_partial(void **state)
+{
+    double q[15], q21[21];
+    for (int k = 0; k < 15; k++)
+        q[k] = 7.0 * k;
+    for (int k = 0; k < 21; k++)
+        q21[k] = 5.0 * k + 1.0;
+    stab_result res;
+
+    /* flutter at 50 (bracket 49..56), divergence at 80 (77..84), mode 2 unstable from the
+     * start: tracked through q 84 (13 points), not to 98 */
+    family lin = {linear_family, 0}, quad = {quad_family, 0};
+    assert_int_equal(check_flutter(N, q, 15, family_A, &lin, &res), 13);
+    assert_true(res.flutter.found && res.divergence.found && res.n_unstable0 == 1);
+    assert_int_equal(check_flutter(N, q, 15, family_A, &quad, &res), 13);
+    assert_float_equal(res.flutter.q_psf, 50.0, 1e-5);
+    assert_float_equal(res.divergence.q_psf, 80.0, 1e-5);
+
+    /* nothing is ever close to unstable: the first q alone is tracked, the rest scanned
+     * once each for eigenvalues */
+    family cross = {crossing_family, 0};
+    assert_int_equal(check_flutter(N, q21, 21, family_A, &cross, &res), 1);
+    assert_false(res.flutter.found || res.divergence.found);
+    cross.calls = 0;
+    stab_locus P;
+    char err[UTIL_ERRLEN];
+    assert_int_equal(stab_flutter(&P, N, q21, 21, family_A, &cross, 1, &res, err, sizeof err), 0);
+    assert_int_equal(cross.calls, 21);
+    stab_locus_free(&P);
+
+    /* the crossing is in a block of its own (the filter): found, and refined, the same;
+     * tracked through q 63 (10 points), nothing real is ever unstable above */
+    assert_int_equal(check_flutter(NF, q, 15, filtered_A, &cross, &res), 10);
+    assert_true(res.flutter.found && !res.divergence.found);
+    assert_float_equal(res.flutter.q_psf, 60.5, 1e-5);
+    assert_float_equal(res.flutter.freq_hz, 8.0, 1e-5);
+}
+
 /* A failing model function's message comes back. */
 static int failing_A(void *ctx, double q, double *A, char *err, size_t errlen)
 {
@@ -280,6 +387,11 @@ static void test_failure(void **state)
     assert_int_equal(stab_locus_compute(&L, N, q, 3, failing_A, &fam, err, sizeof err), -1);
     assert_string_equal(err, "q 20 psf is outside the grid");
     assert_null(L.root);
+    stab_result res;
+    strcpy(err, "");
+    assert_int_equal(stab_flutter(&L, N, q, 3, failing_A, &fam, 1, &res, err, sizeof err), -1);
+    assert_string_equal(err, "q 20 psf is outside the grid"); /* the scan from the top */
+    assert_null(L.root);
 }
 
 int main(void)
@@ -290,6 +402,7 @@ int main(void)
         cmocka_unit_test(test_zero_cross_and_similarity),
         cmocka_unit_test(test_tracking_through_crossing),
         cmocka_unit_test(test_boundaries),
+        cmocka_unit_test(test_flutter_partial),
         cmocka_unit_test(test_failure),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
