@@ -573,7 +573,7 @@ static int check_metrics(const bp_plan *p, const engine *e, char *err, size_t er
     return 0;
 }
 
-int bp_preflight(const bp_plan *p, char *err, size_t errlen)
+int bp_preflight(const bp_plan *p, eng_shared *sh, char *err, size_t errlen)
 {
     /* one engine per distinct configuration: the seed axis does not change what loads */
     size_t stride = 1, nseed = 1;
@@ -597,7 +597,7 @@ int bp_preflight(const bp_plan *p, char *err, size_t errlen)
                             e2);
         o.cfg.out_path = "/dev/null"; /* eng_create does not open it */
         char hex[65];
-        if (eng_create(&e, &o.cfg, e2, sizeof e2)) {
+        if (eng_create_shared(&e, &o.cfg, sh, e2, sizeof e2)) {
             rc = util_err(err, errlen, "%s:%d: %s (%s): %s", p->path, blame(p, k, e2), id, set,
                           e2);
         } else if (util_sha256_file(o.cfg.plant, hex, e2, sizeof e2)) {

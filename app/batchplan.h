@@ -94,9 +94,13 @@ void bp_case_settings(const bp_plan *p, size_t k, int no_seed, char *buf, size_t
 /* The value index of axis a in case k. */
 size_t bp_case_value(const bp_plan *p, size_t k, size_t a);
 
+struct eng_shared;
+
 /* Load checks before any case runs: every distinct configuration (seeds aside) is
  * created as an engine (plant set, grid point, laws, excitation targets, biases) and the
- * metric channels are looked up.  -1 with "PLAN:LINE: cNNNN (settings): ..." in err. */
-int bp_preflight(const bp_plan *p, char *err, size_t errlen);
+ * metric channels are looked up.  The engines are made on sh (eng_create_shared; NULL:
+ * eng_create), which so keeps every plant set, step map and plugin for the cases
+ * (br_opts).  -1 with "PLAN:LINE: cNNNN (settings): ..." in err. */
+int bp_preflight(const bp_plan *p, struct eng_shared *sh, char *err, size_t errlen);
 
 #endif

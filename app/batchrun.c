@@ -121,13 +121,16 @@ typedef struct slot {
     pid_t pid;
     int fd;          /* read end of the worker's message pipe */
     size_t k;
-    double t0;
+    double t0;       /* util_now() at fork */
+    double wall;     /* s, fork to reap */
+    int status;      /* waitpid's */
     char msg[UTIL_ERRLEN];
     size_t nmsg;
 } slot;
 
-/* The worker: run case k into path; the failure message goes down fd.  Never returns. */
-static void worker(const bp_plan *p, size_t k, const char *path, int fd)
+/* The worker: run case k into path on what the parent holds (sh); the failure message
+ * goes down fd.  Never returns: _exit, leaving what the parent owns untouched. */
+static void worker(const bp_plan *p, eng_shared *sh, size_t k, const char *path, int fd)
 {
     char *argv[MAX_ARGS], err[UTIL_ERRLEN] = "";
     ro_opts o;
@@ -137,7 +140,7 @@ static void worker(const bp_plan *p, size_t k, const char *path, int fd)
     if (bp_case_opts(p, k, &o, argv, MAX_ARGS, err, sizeof err) == 0) {
         o.cfg.out_path = path;
         o.cfg.force = 1;
-        if (eng_create(&e, &o.cfg, err, sizeof err) == 0) {
+        if (eng_create_shared(&e, &o.cfg, sh, err, sizeof err) == 0) {
             if (g_stop) {
                 snprintf(err, sizeof err, "interrupted by SIG%s before the run started",
                          sigabbrev_np(g_stop) ? sigabbrev_np(g_stop) : "?");
@@ -193,18 +196,30 @@ static void show(const br_opts *o, const progress *pr, const char *line)
     }
 }
 
-/* Reap slot s: its outcome into res. */
-static void finish(const bp_plan *p, const br_opts *o, slot *s, br_result *res, progress *pr)
+/* Reap the worker of slot s (its pipe has closed): its exit status and wall time into s;
+ * the slot is free again. */
+static void reap(slot *s)
 {
     int st = 0;
     while (waitpid(s->pid, &st, 0) < 0 && errno == EINTR)
         ;
+    s->status = st;
+    s->wall = util_now() - s->t0;
+    close(s->fd);
+    s->fd = -1;
+    s->pid = 0;
+}
+
+/* The outcome of the reaped worker s into res: its record checked, else its own account. */
+static void finish(const bp_plan *p, const br_opts *o, slot *s, br_result *res, progress *pr)
+{
+    int st = s->status;
     char path[4096], id[16];
     bp_case_id(s->k, id, sizeof id);
     snprintf(path, sizeof path, "%s/%s.h5", o->dir, id);
     br_result *r = &res[s->k];
     br_check_record(path, br_expect_samples(p, s->k), r);
-    r->wall = util_now() - s->t0;
+    r->wall = s->wall;
     r->ran = 1;
     s->msg[s->nmsg] = 0;
     if (r->state == BR_ABSENT ||
@@ -223,15 +238,12 @@ static void finish(const bp_plan *p, const br_opts *o, slot *s, br_result *res, 
     } else if (r->state == BR_FAILED && s->msg[0]) {
         snprintf(r->status, sizeof r->status, "failed: %s", s->msg);
     }
-    pr->running--;
     pr->done++;
     pr->failed += !strcmp(r->outcome, "failed");
     pr->diverged += !strcmp(r->outcome, "diverged");
     char line[512];
     snprintf(line, sizeof line, "%s %s (%.2f s)", id, r->status, r->wall);
     show(o, pr, line);
-    close(s->fd);
-    s->pid = 0;
 }
 
 int br_run(const bp_plan *p, const size_t *todo, size_t ntodo, const br_opts *o,
@@ -239,9 +251,12 @@ int br_run(const bp_plan *p, const size_t *todo, size_t ntodo, const br_opts *o,
 {
     int jobs = o->jobs < 1 ? 1 : o->jobs;
     slot *sl = calloc((size_t)jobs, sizeof *sl);
+    slot *reaped = calloc((size_t)jobs, sizeof *reaped); /* reaped, record not yet checked */
     struct pollfd *pf = calloc((size_t)jobs, sizeof *pf);
-    if (!sl || !pf) {
+    size_t nreaped = 0;
+    if (!sl || !reaped || !pf) {
         free(sl);
+        free(reaped);
         free(pf);
         return util_err(err, errlen, "out of memory");
     }
@@ -284,7 +299,7 @@ int br_run(const bp_plan *p, const size_t *todo, size_t ntodo, const br_opts *o,
                 for (int i = 0; i < jobs; i++)
                     if (sl[i].pid)
                         close(sl[i].fd);
-                worker(p, todo[next], path, fds[1]);
+                worker(p, o->shared, todo[next], path, fds[1]);
             }
             close(fds[1]);
             if (pid < 0) {
@@ -297,6 +312,10 @@ int br_run(const bp_plan *p, const size_t *todo, size_t ntodo, const br_opts *o,
             next++;
             pr.running++;
         }
+        /* the cases that ended, now that their slots run the next ones */
+        for (size_t i = 0; i < nreaped; i++)
+            finish(p, o, &reaped[i], res, &pr);
+        nreaped = 0;
         if (pr.running == 0)
             break;
         int n = 0;
@@ -321,7 +340,9 @@ int br_run(const bp_plan *p, const size_t *todo, size_t ntodo, const br_opts *o,
             }
             if (r < 0 && errno == EINTR)
                 continue;
-            finish(p, o, s, res, &pr);
+            reap(s);
+            reaped[nreaped++] = *s;
+            pr.running--;
         }
     }
     if (o->tty && !o->quiet) {
@@ -338,6 +359,7 @@ int br_run(const bp_plan *p, const size_t *todo, size_t ntodo, const br_opts *o,
     for (int i = 0; i < 3; i++)
         sigaction(sigs[i], &old[i], NULL);
     free(sl);
+    free(reaped);
     free(pf);
     if (rc)
         return -1;

@@ -1,7 +1,9 @@
 /*
  * batchrun.h -- running the cases of a batch: a pool of forked workers, each running one
- * case with the engine of `sarec run` in its own process; and the check of a case's
- * record that makes a batch resumable.
+ * case with the engine of `sarec run` in its own process (forked, not exec'd: it shares
+ * the parent's plant sets, step maps and plugins copy-on-write, br_opts.shared); and the
+ * check of a case's record that makes a batch resumable.  The parent checks a finished
+ * case's record after starting the next case, so the check does not hold a slot empty.
  *
  * Signals: br_run installs SIGINT/SIGTERM/SIGHUP handlers that only set a flag; on it the
  * workers get SIGTERM (they close their records as "interrupted: SIGTERM"), no new case
@@ -39,8 +41,12 @@ int br_check_record(const char *path, uint64_t expect_n, br_result *r);
 /* Samples a case will record (duration x rate, rounded as the engine does). */
 uint64_t br_expect_samples(const bp_plan *p, size_t k);
 
+struct eng_shared;
+
 typedef struct br_opts {
     int jobs;               /* workers (>= 1) */
+    struct eng_shared *shared; /* plant sets, step maps, plugins loaded in the parent
+                             * (bp_preflight) for every worker; NULL: each loads its own */
     const char *dir;        /* out dir */
     int tty;                /* 1: progress redrawn on one line (stdout), else plain lines */
     int quiet;              /* no progress at all */

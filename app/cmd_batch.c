@@ -13,6 +13,7 @@
 #include "batchrep.h"
 #include "batchrun.h"
 #include "cmd.h"
+#include "engine.h"
 #include "util.h"
 
 #define MAX_PSD 16
@@ -147,13 +148,18 @@ static int prepare_dir(const bp_plan *p, const char *dir, char *err, size_t errl
 static int run_plan(const args *a, char *err, size_t errlen)
 {
     bp_plan p;
+    eng_shared *sh = NULL; /* plant sets, step maps, plugins: loaded once here for every case */
     int rc = 1;
     char defdir[4096];
     if (bp_load(&p, a->pos[0], err, errlen)) {
         bp_free(&p);
         return 2;
     }
-    if (bp_preflight(&p, err, errlen))
+    if (!(sh = eng_shared_new())) {
+        util_err(err, errlen, "out of memory");
+        goto out;
+    }
+    if (bp_preflight(&p, sh, err, errlen))
         goto out;
     const char *dir = a->out_dir;
     if (!dir) {
@@ -206,7 +212,8 @@ static int run_plan(const args *a, char *err, size_t errlen)
     if (!a->quiet)
         printf("sarec batch: %zu cases (shard %d/%d of %zu), %zu to run, %zu complete, "
                "%d workers -> %s\n", n, a->K, a->N, nc, ntodo, n - ntodo, a->jobs, dir);
-    br_opts bo = {.jobs = a->jobs, .dir = dir, .tty = isatty(1), .quiet = a->quiet};
+    br_opts bo = {.jobs = a->jobs, .shared = sh, .dir = dir, .tty = isatty(1),
+                  .quiet = a->quiet};
     double t0 = util_now();
     int r = br_run(&p, todo, ntodo, &bo, res, err, errlen);
     double wall = util_now() - t0;
@@ -243,6 +250,7 @@ free_all:
     free(todo);
     free(res);
 out:
+    eng_shared_free(sh);
     bp_free(&p);
     return rc;
 }

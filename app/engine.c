@@ -41,7 +41,8 @@ struct engine {
     eng_config cfg;
     char *own[8 + ENG_MAX_EXCITE + ENG_MAX_SET + ENG_MAX_AT + ENG_MAX_BIAS];
     int nown;
-    ps_set set;
+    ps_set *set;                   /* own_set, or one of an eng_shared */
+    ps_set own_set;
     ps_model model;
     plant_sim *sim;
     size_t n, m, p, block, col;
@@ -124,7 +125,7 @@ static int surface_index(const engine *e, const char *name)
 /* Surfaces of the standard: the POS channels, less the "POS" suffix. */
 static int find_surfaces(engine *e, char *err, size_t errlen)
 {
-    const std_table *t = &e->set.std;
+    const std_table *t = &e->set->std;
     for (size_t i = 0; i < t->n; i++) {
         size_t len = strlen(t->ch[i].name);
         if (t->ch[i].group != SAREC_GROUP_POS || len <= 3 || len - 3 >= sizeof e->surf[0])
@@ -146,7 +147,7 @@ static int wire_inputs(engine *e, char *err, size_t errlen)
     if (!e->wire)
         return util_err(err, errlen, "out of memory");
     for (size_t j = 0; j < e->m; j++) {
-        const std_channel *sc = e->set.in_std[j];
+        const std_channel *sc = e->set->in_std[j];
         e->wire[j].group = sc->group;
         e->wire[j].surface = -1;
         if (sc->group < SAREC_GROUP_POS || sc->group > SAREC_GROUP_CMD)
@@ -160,7 +161,7 @@ static int wire_inputs(engine *e, char *err, size_t errlen)
         }
         if (e->wire[j].surface < 0)
             return util_err(err, errlen, "%s: input '%s' names no surface of the %s standard",
-                            e->set.source, sc->name, e->set.std.name);
+                            e->set->source, sc->name, e->set->std.name);
         e->driven[e->wire[j].surface] = 1;
         if (sc->group != SAREC_GROUP_CMD)
             e->moved[e->wire[j].surface] = 1;
@@ -177,8 +178,8 @@ static int setup_actuators(engine *e, char *err, size_t errlen)
         any |= e->moved[s];
     if (!any) /* every surface has the plant's internal actuator */
         return 0;
-    if (act_table_load_named(&e->acts, e->set.std.name, why, sizeof why))
-        return util_err(err, errlen, "actuators for the %s standard: %s", e->set.std.name, why);
+    if (act_table_load_named(&e->acts, e->set->std.name, why, sizeof why))
+        return util_err(err, errlen, "actuators for the %s standard: %s", e->set->std.name, why);
     for (size_t s = 0; s < e->nsurf; s++) {
         if (!e->moved[s])
             continue;
@@ -213,11 +214,11 @@ static int setup_laws(engine *e, char *err, size_t errlen)
         e->sens_out[i] = -1;
     for (int i = 0; i < LAW_CONTROLS; i++)
         e->ctl_surf[i] = -1;
-    if (law_std_make(&e->ls, &e->set.std, err, errlen))
+    if (law_std_make(&e->ls, &e->set->std, err, errlen))
         return -1;
     for (size_t i = 0; i < e->ls.nsens; i++)
         for (size_t o = 0; o < e->p; o++)
-            if (e->set.out_std[o] == e->ls.sens[i])
+            if (e->set->out_std[o] == e->ls.sens[i])
                 e->sens_out[i] = (int)o;
     for (size_t c = 0; c < e->ls.nctl; c++) {
         const char *nm = e->ls.ctl[c]->name;
@@ -244,7 +245,7 @@ static int setup_laws(engine *e, char *err, size_t errlen)
             int slot = L->sensor_slot[i];
             if (e->sens_out[slot] < 0)
                 return util_err(err, errlen, "%s: SYS%d reads sensor %s, which %s does not provide",
-                                L->source, l + 1, e->ls.sens[slot]->name, e->set.source);
+                                L->source, l + 1, e->ls.sens[slot]->name, e->set->source);
             e->need_sens[slot] = 1;
         }
         for (size_t c = 0; c < L->nu; c++) {
@@ -252,7 +253,7 @@ static int setup_laws(engine *e, char *err, size_t errlen)
             int s = e->ctl_surf[slot];
             if (s < 0 || !e->driven[s])
                 return util_err(err, errlen, "%s: SYS%d commands %s, which %s does not take",
-                                L->source, l + 1, e->ls.ctl[slot]->name, e->set.source);
+                                L->source, l + 1, e->ls.ctl[slot]->name, e->set->source);
         }
     }
     return 0;
@@ -281,15 +282,15 @@ static int setup_excitation(engine *e, char *err, size_t errlen)
             e->gen_sens[e->ngen - 1] = slot;
             if (s >= 0 && !e->driven[s])
                 return util_err(err, errlen, "excitation '%s': %s takes no input from surface '%s'",
-                                g->spec, e->set.source, g->target);
+                                g->spec, e->set->source, g->target);
             if (s < 0 && slot < 0)
                 return util_err(err, errlen,
                                 "excitation '%s': '%s' is neither a surface nor a feedback sensor of the %s standard",
-                                g->spec, g->target, e->set.std.name);
+                                g->spec, g->target, e->set->std.name);
             if (slot >= 0) {
                 if (e->sens_out[slot] < 0)
                     return util_err(err, errlen, "excitation '%s': %s does not provide sensor %s",
-                                    g->spec, e->set.source, g->target);
+                                    g->spec, e->set->source, g->target);
                 e->need_sens[slot] = 1;
             }
         }
@@ -306,10 +307,10 @@ static int setup_excitation(engine *e, char *err, size_t errlen)
             int s = surface_index(e, e->file.names[c]);
             if (s < 0)
                 return util_err(err, errlen, "%s: column '%s' is not a surface of the %s standard",
-                                e->cfg.input_file, e->file.names[c], e->set.std.name);
+                                e->cfg.input_file, e->file.names[c], e->set->std.name);
             if (!e->driven[s])
                 return util_err(err, errlen, "%s: column '%s': %s takes no input from that surface",
-                                e->cfg.input_file, e->file.names[c], e->set.source);
+                                e->cfg.input_file, e->file.names[c], e->set->source);
             e->file_surf[c] = s;
         }
     }
@@ -332,17 +333,17 @@ static int setup_biases(engine *e, char *err, size_t errlen)
         if (s >= 0) {
             if (!e->driven[s])
                 return util_err(err, errlen, "bias '%s': %s takes no input from surface %s", b,
-                                e->set.source, name);
+                                e->set->source, name);
             e->trim[s] = v;
             continue;
         }
         size_t o;
         for (o = 0; o < e->p; o++)
-            if (!strcmp(e->set.out_std[o]->name, name))
+            if (!strcmp(e->set->out_std[o]->name, name))
                 break;
         if (o == e->p)
             return util_err(err, errlen, "bias '%s': %s is neither a surface nor an output of %s", b,
-                            name, e->set.source);
+                            name, e->set->source);
         e->ybias[o] = v;
     }
     return 0;
@@ -389,10 +390,10 @@ static int add_row(engine *e, size_t *nr, const char *name, const char *unit, co
 static int plant_has(const engine *e, const char *name)
 {
     for (size_t j = 0; j < e->m; j++)
-        if (!strcmp(e->set.in_std[j]->name, name))
+        if (!strcmp(e->set->in_std[j]->name, name))
             return 1;
     for (size_t i = 0; i < e->p; i++)
-        if (!strcmp(e->set.out_std[i]->name, name))
+        if (!strcmp(e->set->out_std[i]->name, name))
             return 1;
     return 0;
 }
@@ -452,7 +453,113 @@ static int layout_rows(engine *e, char *err, size_t errlen)
     return 0;
 }
 
+/* ---- what engines share (eng_shared) */
+
+/* Step maps an eng_shared keeps: about 0.2 MB each (model and map) for the 84-state S4T
+ * sets; a plan of more distinct models forms the others per run.  Plugins it keeps
+ * loaded: the laws' reader or plugins and the turbulence models. */
+enum { SHARED_MAPS = 64, SHARED_PINS = 16 };
+
+/* The step map of one model: the model and step it was formed for, and a simulator that
+ * holds it (never stepped; plant_clone copies it). */
+typedef struct shared_map {
+    ps_model model;
+    double h;   /* s */
+    int dense;  /* the dense form was forced */
+    plant_sim *sim;
+} shared_map;
+
+struct eng_shared {
+    ps_cache sets;
+    shared_map map[SHARED_MAPS];
+    int nmap;
+    ldr_plugin pin[SHARED_PINS]; /* a reference of its own to each plugin an engine loaded */
+    int npin;
+};
+
+eng_shared *eng_shared_new(void) { return calloc(1, sizeof(eng_shared)); }
+
+void eng_shared_free(eng_shared *sh)
+{
+    if (!sh)
+        return;
+    for (int i = 0; i < sh->nmap; i++) {
+        plant_destroy(sh->map[i].sim);
+        ps_model_free(&sh->map[i].model);
+    }
+    for (int i = 0; i < sh->npin; i++)
+        ldr_close(&sh->pin[i]);
+    ps_cache_free(&sh->sets);
+    free(sh);
+}
+
+/* Keep the plugins e has loaded loaded for sh's life (while it has room): the next
+ * engines' ldr_open, forked ones included, then finds them in memory instead of mapping
+ * and relocating them again, and their destroy does not unload them. */
+static void pin_plugins(eng_shared *sh, const engine *e)
+{
+    char err[UTIL_ERRLEN];
+    for (int l = 0; l < 2 + TURB_N; l++) {
+        const ldr_plugin *pl = l < 2 ? (e->law[l] ? &e->law[l]->plugin : NULL)
+                                     : (e->have_turb ? &e->turb.plugin[l - 2] : NULL);
+        int have = !pl || !pl->handle;
+        for (int i = 0; i < sh->npin && !have; i++)
+            have = !strcmp(sh->pin[i].path, pl->path);
+        if (!have && sh->npin < SHARED_PINS && ldr_open(&sh->pin[sh->npin], pl->path, 0, err,
+                                                        sizeof err) == 0)
+            sh->npin++;
+    }
+}
+
+/* 1 if models a and b have the same sizes and the same A, B, C, D to the bit. */
+static int same_model(const ps_model *a, const ps_model *b)
+{
+    size_t n = a->n, m = a->m, p = a->p;
+    return n == b->n && m == b->m && p == b->p && !memcmp(a->A, b->A, n * n * sizeof *a->A) &&
+           !memcmp(a->B, b->B, n * m * sizeof *a->B) && !memcmp(a->C, b->C, p * n * sizeof *a->C) &&
+           !memcmp(a->D, b->D, p * m * sizeof *a->D);
+}
+
+/* The simulator of e->model: a copy of the map sh holds for the same model, step and form,
+ * else formed (plant_create) and, while sh has room, kept there. */
+static int make_sim(engine *e, eng_shared *sh, char *err, size_t errlen)
+{
+    int dense = e->cfg.dense || e->cfg.ramp;
+    const ps_model *md = &e->model;
+    if (!sh)
+        return plant_create(&e->sim, md, e->h, e->block, dense, err, errlen);
+    for (int i = 0; i < sh->nmap; i++) {
+        const shared_map *sm = &sh->map[i];
+        if (sm->h == e->h && sm->dense == dense && same_model(&sm->model, md))
+            return plant_clone(&e->sim, sm->sim, e->block, err, errlen);
+    }
+    if (sh->nmap == SHARED_MAPS)
+        return plant_create(&e->sim, md, e->h, e->block, dense, err, errlen);
+    shared_map *sm = &sh->map[sh->nmap];
+    if (plant_create(&sm->sim, md, e->h, 1, dense, err, errlen))
+        return -1;
+    if (ps_model_alloc(&sm->model, e->set, err, errlen)) {
+        plant_destroy(sm->sim);
+        sm->sim = NULL;
+        return -1;
+    }
+    memcpy(sm->model.A, md->A, md->n * md->n * sizeof *md->A);
+    memcpy(sm->model.B, md->B, md->n * md->m * sizeof *md->B);
+    memcpy(sm->model.C, md->C, md->p * md->n * sizeof *md->C);
+    memcpy(sm->model.D, md->D, md->p * md->m * sizeof *md->D);
+    sm->h = e->h;
+    sm->dense = dense;
+    sh->nmap++;
+    return plant_clone(&e->sim, sm->sim, e->block, err, errlen);
+}
+
 int eng_create(engine **out, const eng_config *cfg, char *err, size_t errlen)
+{
+    return eng_create_shared(out, cfg, NULL, err, errlen);
+}
+
+int eng_create_shared(engine **out, const eng_config *cfg, eng_shared *sh, char *err,
+                      size_t errlen)
 {
     *out = NULL;
     engine *e = calloc(1, sizeof *e);
@@ -487,12 +594,17 @@ int eng_create(engine **out, const eng_config *cfg, char *err, size_t errlen)
     }
     e->h = 1.0 / e->cfg.rate_hz;
     e->total = (uint64_t)llround(e->cfg.duration * e->cfg.rate_hz);
-    if (setup_flags(e, err, errlen) || ps_open(&e->set, e->cfg.plant, e->cfg.plant_options, err, errlen))
+    if (setup_flags(e, err, errlen))
         goto fail;
-    e->n = e->set.n;
-    e->m = e->set.m;
-    e->p = e->set.p;
-    if (ps_model_alloc(&e->model, &e->set, err, errlen))
+    if (sh ? ps_cache_get(&sh->sets, e->cfg.plant, e->cfg.plant_options, &e->set, err, errlen)
+           : ps_open(&e->own_set, e->cfg.plant, e->cfg.plant_options, err, errlen))
+        goto fail;
+    if (!sh)
+        e->set = &e->own_set;
+    e->n = e->set->n;
+    e->m = e->set->m;
+    e->p = e->set->p;
+    if (ps_model_alloc(&e->model, e->set, err, errlen))
         goto fail;
     if (e->cfg.ramp && (e->cfg.point_im >= 0 || !(e->cfg.ramp_t >= 0) ||
                         !isfinite(e->cfg.ramp_q0) || !isfinite(e->cfg.ramp_q1))) {
@@ -501,20 +613,19 @@ int eng_create(engine **out, const eng_config *cfg, char *err, size_t errlen)
         goto fail;
     }
     if (e->cfg.ramp) { /* both ends inside the grid and every cell between, checked now */
-        if (ps_model_at(&e->set, e->cfg.mach, e->cfg.ramp_q1, &e->model, err, errlen) ||
-            ps_check_span(&e->set, e->cfg.mach, e->cfg.ramp_q0, e->cfg.ramp_q1, &e->model, err,
+        if (ps_model_at(e->set, e->cfg.mach, e->cfg.ramp_q1, &e->model, err, errlen) ||
+            ps_check_span(e->set, e->cfg.mach, e->cfg.ramp_q0, e->cfg.ramp_q1, &e->model, err,
                           errlen))
             goto fail;
         e->cfg.q_psf = e->cfg.ramp_q0;
     }
     int rc = e->cfg.point_im >= 0
-                 ? ps_model_point(&e->set, e->cfg.point_im, e->cfg.point_iq, &e->model, err, errlen)
-                 : ps_model_at(&e->set, e->cfg.mach, e->cfg.q_psf, &e->model, err, errlen);
+                 ? ps_model_point(e->set, e->cfg.point_im, e->cfg.point_iq, &e->model, err, errlen)
+                 : ps_model_at(e->set, e->cfg.mach, e->cfg.q_psf, &e->model, err, errlen);
     if (rc)
         goto fail;
     e->block = e->cfg.pace > 0 ? (size_t)fmax(1.0, e->cfg.rate_hz / 50.0) : 512;
-    if (plant_create(&e->sim, &e->model, e->h, e->block, e->cfg.dense || e->cfg.ramp, err,
-                     errlen))
+    if (make_sim(e, sh, err, errlen))
         goto fail;
     e->ybias = calloc(e->p, sizeof *e->ybias);
     e->u = calloc(e->m, sizeof *e->u);
@@ -538,6 +649,8 @@ int eng_create(engine **out, const eng_config *cfg, char *err, size_t errlen)
         goto fail;
     }
     e->sum.modal = plant_is_modal(e->sim);
+    if (sh)
+        pin_plugins(sh, e);
     *out = e;
     return 0;
 fail:
@@ -549,19 +662,19 @@ fail:
 static int write_config(engine *e, char *err, size_t errlen)
 {
     char buf[2048], when[32], key[48];
-    const sarec_plant_info *pi = &e->set.info;
-    if (!ps_sha256(&e->set, err, errlen))
+    const sarec_plant_info *pi = &e->set->info;
+    if (!ps_sha256(e->set, err, errlen))
         return -1;
     util_utc_iso(when, sizeof when);
     struct { const char *k, *v; } strs[] = {
         {"plant_name", pi->name ? pi->name : ""},
-        {"plant_source", e->set.source},
-        {"plant_sha256", e->set.sha256},
-        {"plant_plugin", e->set.plugin.path},
-        {"plant_plugin_sha256", e->set.plugin.sha256},
+        {"plant_source", e->set->source},
+        {"plant_sha256", e->set->sha256},
+        {"plant_plugin", e->set->plugin.path},
+        {"plant_plugin_sha256", e->set->plugin.sha256},
         {"plant_options", e->cfg.plant_options ? e->cfg.plant_options : ""},
         {"plant_configuration", pi->configuration ? pi->configuration : ""},
-        {"standard", e->set.std.name},
+        {"standard", e->set->std.name},
         {"actuators", e->acts.path},
         {"sys1", e->law[0] ? e->law[0]->info.name : "none"},
         {"sys1_source", e->law[0] ? e->law[0]->source : ""},
@@ -645,11 +758,11 @@ int eng_start(engine *e, char *err, size_t errlen)
     if (!ch)
         return util_err(err, errlen, "out of memory");
     for (size_t j = 0; j < e->m; j++) {
-        const std_channel *s = e->set.in_std[j];
+        const std_channel *s = e->set->in_std[j];
         ch[j] = (rec_channel){s->name, s->unit, s->sign, s->description, std_group_name(s->group)};
     }
     for (size_t i = 0; i < e->p; i++) {
-        const std_channel *s = e->set.out_std[i];
+        const std_channel *s = e->set->out_std[i];
         ch[e->m + i] = (rec_channel){s->name, s->unit, s->sign, s->description, std_group_name(s->group)};
     }
     for (size_t r = e->m + e->p; r < e->nrow; r++) {
@@ -870,7 +983,7 @@ static int ramp_sample(engine *e, double t, char *err, size_t errlen)
     double d = fabs(q - e->model.q_psf);
     if (d < ENG_RAMP_DQ * (1 - 1e-9) && !(t >= c->ramp_t && d > 0))
         return 0;
-    if (drain(e, err, errlen) || ps_model_at(&e->set, c->mach, q, &e->model, err, errlen) ||
+    if (drain(e, err, errlen) || ps_model_at(e->set, c->mach, q, &e->model, err, errlen) ||
         plant_set_model(e->sim, &e->model, e->h, err, errlen))
         return -1;
     return 0;
@@ -894,7 +1007,7 @@ static int drain(engine *e, char *err, size_t errlen)
     for (size_t r = 0; r < e->nrow; r++) {
         const double *y = e->data + r * e->block;
         int accel = r >= e->m && r < e->m + e->p &&
-                    e->set.out_std[r - e->m]->group == SAREC_GROUP_ACCEL;
+                    e->set->out_std[r - e->m]->group == SAREC_GROUP_ACCEL;
         double limit = accel ? e->cfg.diverge_g : INFINITY;
         for (size_t s = 0; s < k; s++)
             if (!(fabs(y[s]) <= limit)) {
@@ -902,8 +1015,8 @@ static int drain(engine *e, char *err, size_t errlen)
                 if (!e->sum.diverged || t < e->sum.diverged_at) {
                     e->sum.diverged = 1;
                     e->sum.diverged_at = t;
-                    const char *nm = r < e->m ? e->set.in_std[r]->name
-                                     : r < e->m + e->p ? e->set.out_std[r - e->m]->name
+                    const char *nm = r < e->m ? e->set->in_std[r]->name
+                                     : r < e->m + e->p ? e->set->out_std[r - e->m]->name
                                                        : e->rows[r - e->m - e->p].name;
                     snprintf(e->sum.diverged_channel, sizeof e->sum.diverged_channel, "%s", nm);
                 }
@@ -1031,8 +1144,8 @@ const char *eng_channel_name(const engine *e, int idx)
     if (idx < 0 || (size_t)idx >= e->nrow)
         return NULL;
     size_t r = (size_t)idx;
-    return r < e->m ? e->set.in_std[r]->name
-           : r < e->m + e->p ? e->set.out_std[r - e->m]->name : e->rows[r - e->m - e->p].name;
+    return r < e->m ? e->set->in_std[r]->name
+           : r < e->m + e->p ? e->set->out_std[r - e->m]->name : e->rows[r - e->m - e->p].name;
 }
 
 const char *eng_channel_group(const engine *e, int idx)
@@ -1040,8 +1153,8 @@ const char *eng_channel_group(const engine *e, int idx)
     if (idx < 0 || (size_t)idx >= e->nrow)
         return NULL;
     size_t r = (size_t)idx;
-    return r < e->m ? std_group_name(e->set.in_std[r]->group)
-           : r < e->m + e->p ? std_group_name(e->set.out_std[r - e->m]->group)
+    return r < e->m ? std_group_name(e->set->in_std[r]->group)
+           : r < e->m + e->p ? std_group_name(e->set->out_std[r - e->m]->group)
                              : e->rows[r - e->m - e->p].group;
 }
 
@@ -1050,8 +1163,8 @@ const char *eng_channel_unit(const engine *e, int idx)
     if (idx < 0 || (size_t)idx >= e->nrow)
         return NULL;
     size_t r = (size_t)idx;
-    return r < e->m ? e->set.in_std[r]->unit
-           : r < e->m + e->p ? e->set.out_std[r - e->m]->unit : e->rows[r - e->m - e->p].unit;
+    return r < e->m ? e->set->in_std[r]->unit
+           : r < e->m + e->p ? e->set->out_std[r - e->m]->unit : e->rows[r - e->m - e->p].unit;
 }
 
 int eng_channel_index(const engine *e, const char *name)
@@ -1075,12 +1188,12 @@ size_t eng_block(const engine *e) { return e->block; }
 
 void eng_get_info(const engine *e, eng_info *in)
 {
-    const sarec_plant_info *pi = &e->set.info;
+    const sarec_plant_info *pi = &e->set->info;
     memset(in, 0, sizeof *in);
     in->plant_name = pi->name ? pi->name : "";
     in->plant_configuration = pi->configuration ? pi->configuration : "";
-    in->plant_source = e->set.source;
-    in->standard = e->set.std.name;
+    in->plant_source = e->set->source;
+    in->standard = e->set->std.name;
     for (int l = 0; l < 2; l++) {
         in->law_name[l] = e->law[l] ? e->law[l]->info.name : NULL;
         in->law_source[l] = e->law[l] ? e->law[l]->source : NULL;
@@ -1119,7 +1232,8 @@ void eng_destroy(engine *e)
     act_table_free(&e->acts);
     plant_destroy(e->sim);
     ps_model_free(&e->model);
-    ps_close(&e->set);
+    if (e->set == &e->own_set)
+        ps_close(&e->own_set);
     free(e->wire);
     free(e->ybias);
     free(e->u);

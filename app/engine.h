@@ -95,6 +95,23 @@ typedef struct engine engine;
 
 int eng_create(engine **out, const eng_config *cfg, char *err, size_t errlen);
 
+/* ---- what the engines of many runs can share
+ * An eng_shared holds each plant set opened once, the step map (RK4 map and modal form,
+ * plant.h) of each distinct model formed once (up to 64; beyond, runs form their own), and
+ * a reference to each law and turbulence plugin loaded, so that it stays loaded.  `sarec
+ * batch` makes one in the parent: its preflight creates an engine for every distinct
+ * configuration, filling it, and every case's forked process then finds its plant set,
+ * map and plugins there, shared copy-on-write.  An engine made with one records the same
+ * numbers as eng_create's.  Not for two threads at once. */
+typedef struct eng_shared eng_shared;
+
+eng_shared *eng_shared_new(void);      /* NULL when out of memory */
+void eng_shared_free(eng_shared *sh);  /* after every engine made with it is destroyed */
+
+/* eng_create on what sh holds, adding what it lacks (sh NULL: eng_create). */
+int eng_create_shared(engine **out, const eng_config *cfg, eng_shared *sh, char *err,
+                      size_t errlen);
+
 /* Open the record and write the configuration; t = 0. */
 int eng_start(engine *e, char *err, size_t errlen);
 

@@ -166,6 +166,26 @@ done:
     return ok;
 }
 
+/* Allocate s's arrays for its n, m, p and block; 0 or -1 (out of memory). */
+static int sim_alloc(plant_sim *s)
+{
+    size_t n = s->n, m = s->m, p = s->p, block = s->block;
+    s->Phi = malloc(n * n * sizeof *s->Phi);
+    s->blk = calloc(4 * n, sizeof *s->blk);
+    s->bsize = calloc(n, sizeof *s->bsize);
+    s->G = malloc(n * m * sizeof *s->G);
+    s->Cz = malloc(p * n * sizeof *s->Cz);
+    s->D = malloc(p * m * sizeof *s->D);
+    s->z = calloc(n, sizeof *s->z);
+    s->tmp = calloc(n, sizeof *s->tmp);
+    s->Z = calloc(n * block, sizeof *s->Z);
+    s->U = calloc(m * block, sizeof *s->U);
+    if (!s->Phi || !s->blk || !s->bsize || !s->G || !s->Cz || !s->D || !s->z || !s->tmp || !s->Z ||
+        !s->U)
+        return -1;
+    return 0;
+}
+
 int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, int force_dense,
                  char *err, size_t errlen)
 {
@@ -180,18 +200,7 @@ int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, in
     s->m = m;
     s->p = p;
     s->block = block;
-    s->Phi = malloc(n * n * sizeof *s->Phi);
-    s->blk = calloc(4 * n, sizeof *s->blk);
-    s->bsize = calloc(n, sizeof *s->bsize);
-    s->G = malloc(n * m * sizeof *s->G);
-    s->Cz = malloc(p * n * sizeof *s->Cz);
-    s->D = malloc(p * m * sizeof *s->D);
-    s->z = calloc(n, sizeof *s->z);
-    s->tmp = calloc(n, sizeof *s->tmp);
-    s->Z = calloc(n * block, sizeof *s->Z);
-    s->U = calloc(m * block, sizeof *s->U);
-    if (!s->Phi || !s->blk || !s->bsize || !s->G || !s->Cz || !s->D || !s->z || !s->tmp || !s->Z ||
-        !s->U || rk4_map(md, h, s->Phi, s->G)) {
+    if (sim_alloc(s) || rk4_map(md, h, s->Phi, s->G)) {
         plant_destroy(s);
         return util_err(err, errlen, "plant: out of memory for %zu states", n);
     }
@@ -220,6 +229,35 @@ int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, in
         free(wr);
         free(wi);
     }
+    *out = s;
+    return 0;
+}
+
+int plant_clone(plant_sim **out, const plant_sim *src, size_t block, char *err, size_t errlen)
+{
+    size_t n = src->n, m = src->m, p = src->p;
+    *out = NULL;
+    if (block == 0)
+        return util_err(err, errlen, "plant: step and block size must be positive");
+    plant_sim *s = calloc(1, sizeof *s);
+    if (!s)
+        return util_err(err, errlen, "plant: out of memory");
+    s->n = n;
+    s->m = m;
+    s->p = p;
+    s->block = block;
+    if (sim_alloc(s)) {
+        plant_destroy(s);
+        return util_err(err, errlen, "plant: out of memory for %zu states", n);
+    }
+    s->modal = src->modal;
+    s->rho = src->rho;
+    memcpy(s->Phi, src->Phi, n * n * sizeof *s->Phi);
+    memcpy(s->blk, src->blk, 4 * n * sizeof *s->blk);
+    memcpy(s->bsize, src->bsize, n * sizeof *s->bsize);
+    memcpy(s->G, src->G, n * m * sizeof *s->G);
+    memcpy(s->Cz, src->Cz, p * n * sizeof *s->Cz);
+    memcpy(s->D, src->D, p * m * sizeof *s->D);
     *out = s;
     return 0;
 }

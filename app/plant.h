@@ -28,6 +28,12 @@ int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, in
                  char *err, size_t errlen);
 void plant_destroy(plant_sim *s);
 
+/* A new simulator with the step map of src (what plant_create made for src's model, step
+ * and form: the same numbers) and its own zero state, room for block samples and no
+ * watched outputs; src is only read.  Saves forming the map again (an eigendecomposition)
+ * for another run of the same model. */
+int plant_clone(plant_sim **out, const plant_sim *src, size_t block, char *err, size_t errlen);
+
 /* Zero the state and the output buffer. */
 void plant_reset(plant_sim *s);
 

@@ -162,6 +162,55 @@ const char *ps_sha256(ps_set *s, char *err, size_t errlen)
     return s->sha256;
 }
 
+struct ps_cache_entry {
+    char *path, *options;
+    ps_set set;
+};
+
+int ps_cache_get(ps_cache *c, const char *path, const char *options, ps_set **out, char *err,
+                 size_t errlen)
+{
+    const char *opt = options ? options : "";
+    *out = NULL;
+    for (size_t i = 0; i < c->n; i++)
+        if (!strcmp(c->v[i]->path, path) && !strcmp(c->v[i]->options, opt)) {
+            *out = &c->v[i]->set;
+            return 0;
+        }
+    struct ps_cache_entry **v = realloc(c->v, (c->n + 1) * sizeof *v), *en = NULL;
+    if (v)
+        c->v = v;
+    if (!v || !(en = calloc(1, sizeof *en)) || !(en->path = strdup(path)) ||
+        !(en->options = strdup(opt))) {
+        if (en)
+            free(en->path);
+        free(en);
+        return util_err(err, errlen, "%s: out of memory", path);
+    }
+    if (ps_open(&en->set, path, options, err, errlen)) {
+        free(en->path);
+        free(en->options);
+        free(en);
+        return -1;
+    }
+    c->v[c->n++] = en;
+    *out = &en->set;
+    return 0;
+}
+
+void ps_cache_free(ps_cache *c)
+{
+    for (size_t i = 0; i < c->n; i++) {
+        ps_close(&c->v[i]->set);
+        free(c->v[i]->path);
+        free(c->v[i]->options);
+        free(c->v[i]);
+    }
+    free(c->v);
+    c->v = NULL;
+    c->n = 0;
+}
+
 int ps_model_alloc(ps_model *md, const ps_set *s, char *err, size_t errlen)
 {
     memset(md, 0, sizeof *md);

@@ -49,6 +49,24 @@ enum { PS_AT_POINT = 1, PS_INTERPOLATED = 2, PS_COMPUTED = 3 };
 int ps_open(ps_set *s, const char *path, const char *options, char *err, size_t errlen);
 void ps_close(ps_set *s);
 
+/* Plant sets opened once each and kept, for a caller that makes many engines on them
+ * (eng_shared, engine.h): `sarec batch` opens them in the parent and every forked case
+ * uses them copy-on-write.  An entry never moves (the plugin instance holds a pointer into its
+ * ps_set).  Zero-initialize; release with ps_cache_free. */
+typedef struct ps_cache {
+    struct ps_cache_entry **v;
+    size_t n;
+} ps_cache;
+
+/* The set of (path, options) -- NULL options are "" --, opened now unless it is already;
+ * *out belongs to c.  A set that does not open is not kept (a later call tries again):
+ * -1 with ps_open's message. */
+int ps_cache_get(ps_cache *c, const char *path, const char *options, ps_set **out, char *err,
+                 size_t errlen);
+
+/* Close every set of c (after every engine on them is destroyed). */
+void ps_cache_free(ps_cache *c);
+
 /* The SHA-256 of the plant-set file (of the plugin for a plugin), hex, computed on first
  * use (a large set takes a while: loading alone does not hash); NULL with a message if the
  * file cannot be read. */

@@ -1,6 +1,7 @@
 /* test_plant.c -- the RK4 plant simulator: modal and dense forms agree, the block outputs
  * equal the per-sample ones, a defective (Jordan) plant falls back to the dense form and is
- * still exact where RK4 is exact, and the spectral radius tells stable from unstable. */
+ * still exact where RK4 is exact, the spectral radius tells stable from unstable, and a
+ * clone runs as a freshly created simulator. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -131,6 +132,57 @@ static void test_defective_falls_back(void **state)
     plant_destroy(s);
 }
 
+/* A clone (another block size) steps and outputs bit for bit as a freshly created
+ * simulator of the same model, in both forms, and does not disturb its source; the source
+ * keeps working after the clone is gone. */
+static void test_clone_equals_create(void **state)
+{
+    ps_model md;
+    make_model(&md, 4, 3, 5, 0.03);
+    char err[UTIL_ERRLEN];
+    for (int dense = 0; dense < 2; dense++) {
+        plant_sim *src, *fresh, *cl;
+        const size_t block = 32, K = 300;
+        const size_t watch[2] = {3, 0};
+        assert_int_equal(plant_create(&src, &md, 1e-3, 1, dense, err, sizeof err), 0);
+        assert_int_equal(plant_create(&fresh, &md, 1e-3, block, dense, err, sizeof err), 0);
+        assert_int_equal(plant_clone(&cl, src, block, err, sizeof err), 0);
+        assert_int_equal(plant_is_modal(cl), plant_is_modal(fresh));
+        assert_int_equal(plant_is_modal(cl), !dense);
+        assert_true(plant_spectral_radius(cl) == plant_spectral_radius(fresh));
+        assert_int_equal(plant_watch(cl, watch, 2, err, sizeof err), 0);
+        assert_int_equal(plant_watch(fresh, watch, 2, err, sizeof err), 0);
+        double Yc[5 * 32], Yf[5 * 32], Uc[3 * 32], Uf[3 * 32], u[3], wc[2], wf[2];
+        for (size_t k = 0; k < K; k++) {
+            for (int j = 0; j < 3; j++)
+                u[j] = sin(0.02 * (double)k * (j + 1));
+            plant_watched(cl, u, wc);
+            plant_watched(fresh, u, wf);
+            assert_memory_equal(wc, wf, sizeof wc);
+            size_t c = plant_step(cl, u);
+            assert_int_equal(plant_step(fresh, u), c);
+            if (c == block || k + 1 == K) {
+                size_t n = plant_outputs(cl, Yc, Uc, block);
+                assert_int_equal(plant_outputs(fresh, Yf, Uf, block), n);
+                for (size_t i = 0; i < 5; i++)
+                    assert_memory_equal(&Yc[i * block], &Yf[i * block], n * sizeof(double));
+            }
+        }
+        plant_destroy(cl);
+        /* the source was only read: still at rest, and it steps */
+        double y[5];
+        assert_int_equal(plant_step(src, u), 1);
+        assert_int_equal(plant_outputs(src, y, NULL, 1), 1);
+        for (int i = 0; i < 5; i++) /* x = 0: y = D u */
+            assert_float_equal(y[i], md.D[i * 3] * u[0] + md.D[i * 3 + 1] * u[1] +
+                                         md.D[i * 3 + 2] * u[2], 1e-12);
+        assert_int_equal(plant_clone(&cl, src, 0, err, sizeof err), -1);
+        plant_destroy(src);
+        plant_destroy(fresh);
+    }
+    ps_model_free(&md);
+}
+
 static void test_bad_args(void **state)
 {
     double A[1] = {-1}, B[1] = {1}, C[1] = {1}, D[1] = {0};
@@ -147,6 +199,7 @@ int main(void)
         cmocka_unit_test(test_modal_equals_dense),
         cmocka_unit_test(test_unstable_radius),
         cmocka_unit_test(test_defective_falls_back),
+        cmocka_unit_test(test_clone_equals_create),
         cmocka_unit_test(test_bad_args),
     };
     return cmocka_run_group_tests_name("plant", tests, NULL, NULL);
