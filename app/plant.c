@@ -186,21 +186,38 @@ static int sim_alloc(plant_sim *s)
     return 0;
 }
 
-int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, int force_dense,
-                 char *err, size_t errlen)
+/* A simulator of n states, m inputs, p outputs stepping block samples, its buffers
+ * allocated; NULL (and the message in err) when out of memory. */
+static plant_sim *sim_new(size_t n, size_t m, size_t p, size_t block, char *err, size_t errlen)
 {
-    size_t n = md->n, m = md->m, p = md->p;
-    *out = NULL;
-    if (!(h > 0) || block == 0)
-        return util_err(err, errlen, "plant: step and block size must be positive");
     plant_sim *s = calloc(1, sizeof *s);
-    if (!s)
-        return util_err(err, errlen, "plant: out of memory");
+    if (!s) {
+        util_err(err, errlen, "plant: out of memory");
+        return NULL;
+    }
     s->n = n;
     s->m = m;
     s->p = p;
     s->block = block;
-    if (sim_alloc(s) || rk4_map(md, h, s->Phi, s->G)) {
+    if (sim_alloc(s)) {
+        plant_destroy(s);
+        util_err(err, errlen, "plant: out of memory for %zu states", n);
+        return NULL;
+    }
+    return s;
+}
+
+int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, int force_dense,
+                 char *err, size_t errlen)
+{
+    size_t n = md->n, m = md->m, p = md->p;
+    plant_sim *s;
+    *out = NULL;
+    if (!(h > 0) || block == 0)
+        return util_err(err, errlen, "plant: step and block size must be positive");
+    if (!(s = sim_new(n, m, p, block, err, errlen)))
+        return -1;
+    if (rk4_map(md, h, s->Phi, s->G)) {
         plant_destroy(s);
         return util_err(err, errlen, "plant: out of memory for %zu states", n);
     }
@@ -236,20 +253,12 @@ int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, in
 int plant_clone(plant_sim **out, const plant_sim *src, size_t block, char *err, size_t errlen)
 {
     size_t n = src->n, m = src->m, p = src->p;
+    plant_sim *s;
     *out = NULL;
     if (block == 0)
         return util_err(err, errlen, "plant: step and block size must be positive");
-    plant_sim *s = calloc(1, sizeof *s);
-    if (!s)
-        return util_err(err, errlen, "plant: out of memory");
-    s->n = n;
-    s->m = m;
-    s->p = p;
-    s->block = block;
-    if (sim_alloc(s)) {
-        plant_destroy(s);
-        return util_err(err, errlen, "plant: out of memory for %zu states", n);
-    }
+    if (!(s = sim_new(n, m, p, block, err, errlen)))
+        return -1;
     s->modal = src->modal;
     s->rho = src->rho;
     memcpy(s->Phi, src->Phi, n * n * sizeof *s->Phi);

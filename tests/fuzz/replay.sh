@@ -16,7 +16,14 @@ for h in "$build"/tests/fuzz/fz_*; do
   done
   [ $# -gt 0 ] || continue
   log=$(mktemp /tmp/sarec-fuzz-replay-XXXXXX)
-  if (cd /tmp && "$h" "$@") > "$log" 2>&1; then
+  lsan=${LSAN_OPTIONS:-} asan=${ASAN_OPTIONS:-}
+  if [ "$name" = record ]; then
+    # under `make asan`: HDF5's own leaks on malformed files, as in run.sh (lsan.supp names
+    # the frames inside libhdf5, so they must be unwound slowly)
+    lsan="suppressions=$top/tests/fuzz/lsan.supp:print_suppressions=0"
+    asan="${asan:+$asan:}fast_unwind_on_malloc=0"
+  fi
+  if (cd /tmp && LSAN_OPTIONS="$lsan" ASAN_OPTIONS="$asan" "$h" "$@") > "$log" 2>&1; then
     pass=$((pass + 1)); echo "[  PASSED  ] fuzz replay $name: $(tail -n 1 "$log" | sed 's/.*: //')"
   else
     fail=$((fail + 1)); echo "[  FAILED  ] fuzz replay $name; last lines:"
