@@ -36,7 +36,16 @@ class Tui:
         tmux("kill-session", "-t", name, check=False)
         if os.path.exists("tui-exit.log"):
             os.remove("tui-exit.log")
-        tmux("new-session", "-d", "-s", name, "-x", str(cols), "-y", str(rows), cmd)
+        # killing the server's last session makes it exit; a new-session that reaches it
+        # while it does fails with "server exited unexpectedly": start it again
+        for attempt in range(10):
+            p = subprocess.run(SOCK + ["new-session", "-d", "-s", name, "-x", str(cols), "-y",
+                                       str(rows), cmd], capture_output=True, text=True)
+            if p.returncode == 0 or "server exited unexpectedly" not in p.stderr:
+                break
+            time.sleep(0.1)
+        if p.returncode:
+            raise AssertionError(f"tmux new-session {name}: {p.stderr.strip()}")
         tmux("set-option", "-t", name, "-g", "status", "off", check=False)
         # the status line off: the pane is the whole window
         tmux("resize-window", "-t", name, "-x", str(cols), "-y", str(rows), check=False)
