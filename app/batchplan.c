@@ -2,12 +2,14 @@
 #include "batchplan.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "engine.h"
+#include "find.h"
 #include "util.h"
 
 #define MAX_WORDS 512
@@ -596,11 +598,12 @@ int bp_preflight(const bp_plan *p, eng_shared *sh, char *err, size_t errlen)
             return util_err(err, errlen, "%s:%d: %s (%s): %s", p->path, p->base_line, id, set,
                             e2);
         o.cfg.out_path = "/dev/null"; /* eng_create does not open it */
-        char hex[65];
+        char hex[65], plant[PATH_MAX];
         if (eng_create_shared(&e, &o.cfg, sh, e2, sizeof e2)) {
             rc = util_err(err, errlen, "%s:%d: %s (%s): %s", p->path, blame(p, k, e2), id, set,
                           e2);
-        } else if (util_sha256_file(o.cfg.plant, hex, e2, sizeof e2)) {
+        } else if (find_resolve(FIND_PLANT, o.cfg.plant, plant, sizeof plant, e2, sizeof e2) ||
+                   util_sha256_file(plant, hex, e2, sizeof e2)) {
             /* hashed once here, in the parent: every forked case finds the digest (util.h) */
             rc = util_err(err, errlen, "%s:%d: %s", p->path, p->base_line, e2);
         } else if (k == 0 && check_metrics(p, e, e2, sizeof e2)) {

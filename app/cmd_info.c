@@ -99,7 +99,7 @@ static int info_plant(const char *path, const char *options, int csv, int hash)
     }
     if (csv) {
         printf("key,value\n");
-        const char *kv[][2] = {{"kind", "plant set"}, {"name", in->name}, {"source", s.source},
+        const char *kv[][2] = {{"kind", "plant set"}, {"name", in->name}, {"source", s.path},
                                {hash ? "sha256" : NULL, s.sha256}, {"plugin", s.plugin.path},
                                {"configuration", in->configuration}, {"standard", s.std.name},
                                {"poc", in->poc}, {"notes", in->notes}};
@@ -119,7 +119,7 @@ static int info_plant(const char *path, const char *options, int csv, int hash)
         print_channels(&s, 1);
     } else {
         printf("plant set     %s\n", in->name ? in->name : "");
-        printf("source        %s\n", s.source);
+        printf("source        %s\n", s.path);
         if (hash)
             printf("sha256        %s\n", s.sha256);
         printf("plugin        %s %s (%s)\n", h->name, h->version ? h->version : "", s.plugin.path);

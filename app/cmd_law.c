@@ -276,7 +276,7 @@ static void print_law_meta(const law_set *l, const std_table *st, double hz, int
     snprintf(rc, sizeof rc, "%.6g", l->rcond);
     if (csv) {
         const char *kv[][2] = {
-            {"kind", "control law"}, {"name", in->name}, {"source", l->source},
+            {"kind", "control law"}, {"name", in->name}, {"source", l->path},
             {"sha256", l->sha256}, {"plugin", l->plugin.path}, {"designer", in->designer},
             {"function", in->function}, {"configuration", in->configuration},
             {"design_mach", mach}, {"design_q_psf", q}, {"version", in->version},
@@ -291,7 +291,7 @@ static void print_law_meta(const law_set *l, const std_table *st, double hz, int
         return;
     }
     printf("control law   %s\n", in->name);
-    printf("source        %s\n", l->source);
+    printf("source        %s\n", l->path);
     printf("sha256        %s\n", l->sha256);
     printf("plugin        %s %s (%s)\n", h->name, h->version ? h->version : "", l->plugin.path);
     printf("designer      %s\n", in->designer ? in->designer : "");

@@ -668,7 +668,7 @@ static int write_config(engine *e, char *err, size_t errlen)
     util_utc_iso(when, sizeof when);
     struct { const char *k, *v; } strs[] = {
         {"plant_name", pi->name ? pi->name : ""},
-        {"plant_source", e->set->source},
+        {"plant_source", e->set->path},
         {"plant_sha256", e->set->sha256},
         {"plant_plugin", e->set->plugin.path},
         {"plant_plugin_sha256", e->set->plugin.sha256},
@@ -677,10 +677,10 @@ static int write_config(engine *e, char *err, size_t errlen)
         {"standard", e->set->std.name},
         {"actuators", e->acts.path},
         {"sys1", e->law[0] ? e->law[0]->info.name : "none"},
-        {"sys1_source", e->law[0] ? e->law[0]->source : ""},
+        {"sys1_source", e->law[0] ? e->law[0]->path : ""},
         {"sys1_sha256", e->law[0] ? e->law[0]->sha256 : ""},
         {"sys2", e->law[1] ? e->law[1]->info.name : "none"},
-        {"sys2_source", e->law[1] ? e->law[1]->source : ""},
+        {"sys2_source", e->law[1] ? e->law[1]->path : ""},
         {"sys2_sha256", e->law[1] ? e->law[1]->sha256 : ""},
         {"input_file", e->cfg.input_file ? e->cfg.input_file : ""},
         {"integrator", plant_is_modal(e->sim) ? "rk4 (modal form)" : "rk4 (dense form)"},
@@ -1192,11 +1192,11 @@ void eng_get_info(const engine *e, eng_info *in)
     memset(in, 0, sizeof *in);
     in->plant_name = pi->name ? pi->name : "";
     in->plant_configuration = pi->configuration ? pi->configuration : "";
-    in->plant_source = e->set->source;
+    in->plant_source = e->set->path;
     in->standard = e->set->std.name;
     for (int l = 0; l < 2; l++) {
         in->law_name[l] = e->law[l] ? e->law[l]->info.name : NULL;
-        in->law_source[l] = e->law[l] ? e->law[l]->source : NULL;
+        in->law_source[l] = e->law[l] ? e->law[l]->path : NULL;
     }
     in->mach = e->model.mach;
     in->q_psf = e->model.q_psf;

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "find.h"
 #include "lawfile/lawname.h"
 #include "units.h"
 #include "util.h"
@@ -149,7 +150,11 @@ static int open_source(law_set *l, const char *path, char *err, size_t errlen)
     const char *config;
 
     memset(l, 0, sizeof *l);
-    snprintf(l->source, sizeof l->source, "%s", path);
+    if (find_resolve(FIND_LAW, path, l->source, sizeof l->source, err, errlen))
+        return -1;
+    path = l->source;
+    if (!realpath(path, l->path))
+        snprintf(l->path, sizeof l->path, "%s", path); /* missing: the reader says so below */
     l->is_plugin = ldr_is_elf(path);
     if (l->is_plugin) {
         snprintf(plugpath, sizeof plugpath, "%s", path);

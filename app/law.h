@@ -49,7 +49,8 @@ typedef struct law_set {
     const sarec_law_api *api;
     void *inst;
     sarec_law_info info;      /* as delivered (plugin-owned strings) */
-    char source[1024];
+    char source[1024];        /* the law file or plugin as given, or found by name (find.h) */
+    char path[4096];          /* its absolute real path: what records and `sarec law show` show */
     char sha256[65];
     size_t n, ny, nu;         /* delivered states, sensors, controls */
     int sensor_slot[LAW_SENSORS];    /* delivered sensor i -> standard sensor slot */

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "find.h"
 #include "units.h"
 #include "util.h"
 
@@ -84,7 +85,11 @@ int ps_open(ps_set *s, const char *path, const char *options, char *err, size_t 
     char plugpath[1200], perr[UTIL_ERRLEN];
     const char *config;
     memset(s, 0, sizeof *s);
-    snprintf(s->source, sizeof s->source, "%s", path);
+    if (find_resolve(FIND_PLANT, path, s->source, sizeof s->source, err, errlen))
+        return -1;
+    path = s->source;
+    if (!realpath(path, s->path))
+        snprintf(s->path, sizeof s->path, "%s", path); /* missing: the reader says so below */
     int is_plugin = ldr_is_elf(path);
     if (is_plugin) {
         snprintf(plugpath, sizeof plugpath, "%s", path);

@@ -26,7 +26,8 @@ typedef struct ps_set {
     void *inst;
     sarec_plant_info info;
     std_table std;
-    char source[1024];      /* the plant-set file, or the plugin path */
+    char source[1024];      /* the plant-set file or plugin as given, or found by name (find.h) */
+    char path[4096];        /* its absolute real path: what records and `sarec info` show */
     char sha256[65];        /* content hash of source once ps_sha256 computed it, else "" */
     size_t n, m, p;         /* states, inputs, outputs */
     double *in_scale;       /* m: standard value = in_scale * plant value */

@@ -1,5 +1,5 @@
-/* picker.c -- the TUI's file picker: plant sets and laws from the shipped, user and
- * working folders (or a typed path), then the plant's grid Mach and q. */
+/* picker.c -- the TUI's file picker: plant sets and laws from the search path (find.h)
+ * and the working folder (or a typed path), then the plant's grid Mach and q. */
 #include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
@@ -11,6 +11,7 @@
 #include <strings.h>
 #include <sys/stat.h>
 
+#include "find.h"
 #include "loader.h"
 #include "plantset.h"
 #include "tui_int.h"
@@ -50,19 +51,6 @@ static int add(picker *p, const char *path, const char *where)
     return 0;
 }
 
-/* 1 if path is a plugin of kind (a plant set or a law), not the built-in file readers. */
-static int is_plugin(const char *path, const char *name, int kind)
-{
-    if (!strcmp(name, "plantfile.so") || !strcmp(name, "lawfile.so") || !ldr_is_elf(path))
-        return 0;
-    ldr_plugin pl;
-    char err[UTIL_ERRLEN];
-    if (ldr_open(&pl, path, kind, err, sizeof err))
-        return 0;
-    ldr_close(&pl);
-    return 1;
-}
-
 /* 1 if an entry already names the same file. */
 static int listed(const picker *p, const char *path)
 {
@@ -91,7 +79,7 @@ static void add_dir(picker *p, const char *dir, const char *where, int law)
         int ok = nm[0] != '.' && !stat(path, &st) && S_ISREG(st.st_mode) &&
                  (util_ends_with(nm, law ? ".law" : ".plant") ||
                   (util_ends_with(nm, ".so") &&
-                   is_plugin(path, nm, law ? SAREC_KIND_LAW : SAREC_KIND_PLANT)));
+                   find_is_plugin(path, law ? SAREC_KIND_LAW : SAREC_KIND_PLANT)));
         if (ok && !listed(p, path))
             add(p, path, where);
         free(names[i]);
@@ -100,16 +88,12 @@ static void add_dir(picker *p, const char *dir, const char *where, int law)
         free(names);
 }
 
-/* The user folder: $SAREC_USER_DIR, else ~/.local/share/sarec. */
-static void user_dir(char *buf, size_t len)
+/* find_each's callback: one file of the search path. */
+static void add_found(const char *path, const char *where, void *ctx)
 {
-    const char *u = getenv("SAREC_USER_DIR"), *home = getenv("HOME");
-    if (u && *u)
-        snprintf(buf, len, "%s", u);
-    else if (home && *home)
-        snprintf(buf, len, "%s/.local/share/sarec", home);
-    else
-        buf[0] = 0;
+    picker *p = ctx;
+    if (!listed(p, path))
+        add(p, path, where);
 }
 
 /* Entries whose path contains the typed text (case-insensitive). */
@@ -134,19 +118,9 @@ void pk_open(tui *t, int mode)
     p->text[0] = 0;
     p->sel = p->top = 0;
     int law = mode == PK_LAW;
-    char d[SS_PATH];
     if (law)
         add(p, "none", "");
-    snprintf(d, sizeof d, "%s/%s", util_data_dir(), law ? "laws" : "plants");
-    add_dir(p, d, "shipped", law);
-    add_dir(p, util_plugin_dir(), "plugin", law);
-    user_dir(d, sizeof d);
-    if (d[0]) {
-        char sub[SS_PATH + 8];
-        add_dir(p, d, "user", law);
-        snprintf(sub, sizeof sub, "%s/%s", d, law ? "laws" : "plants");
-        add_dir(p, sub, "user", law);
-    }
+    find_each(law ? FIND_LAW : FIND_PLANT, add_found, p); /* the search path, in order */
     add_dir(p, ".", "cwd", law);
     if (!p->shown && add(p, "", "") == 0)
         p->n--; /* make sure the arrays exist */

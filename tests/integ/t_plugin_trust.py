@@ -96,11 +96,14 @@ os.chmod("open/typsec.so", 0o755)
 os.symlink(os.path.abspath("open/typsec.so"), "link2.so")
 refused("./link2.so", "directory " + os.path.realpath("open"), "is writable by others")
 
-# a bare name is never searched for on LD_LIBRARY_PATH
+# a bare name is looked up in sarec's own search path (sarec(1), FILES), never by dlopen on
+# LD_LIBRARY_PATH: a plugin only there is not found
 os.makedirs("empty")
-p = st.run("run", "--plant", "turb_dryden.so", "--mach", "0.5", "--q", "40", "--duration", "0.1",
+os.makedirs("ldpath")
+shutil.copy(os.path.join(B, "lib/sarec/plugins/typsec.so"), "ldpath/ldtypsec.so")
+p = st.run("run", "--plant", "ldtypsec.so", "--mach", "0.5", "--q", "40", "--duration", "0.1",
            "--out", "y.h5", check=False, cwd="empty",
-           env=dict(os.environ, LD_LIBRARY_PATH=os.path.join(B, "lib/sarec/plugins")))
+           env=dict(os.environ, LD_LIBRARY_PATH=os.path.abspath("ldpath")))
 print(f"exit {p.returncode}: {p.stderr.strip()}")
-assert p.returncode == 1 and "turb_dryden.so" in p.stderr and "No such file" in p.stderr
+assert p.returncode == 1 and "ldtypsec.so: No such file" in p.stderr, p.stderr
 print("ok")

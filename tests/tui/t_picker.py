@@ -25,10 +25,14 @@ t.keys("o")
 _, s = t.wait(r"Open a plant set(?s:.*)^>$")
 print(s)
 assert re.search(r"^  plugin +typsec\.so ", s, re.M), "plant plugin listed"
-assert re.search(r"^  user +mytypsec\.so ", s, re.M), "user folder listed"
+assert re.search(r"^. user +mytypsec\.so ", s, re.M), "user folder listed"
 assert re.search(r"^  cwd +broken\.plant", s, re.M), "working directory listed"
 rows = [l for l in s.splitlines() if re.match(r"^. (shipped|plugin|user|cwd) ", l)]
 assert rows and not any(re.search(r"turb_|lawfile|plantfile|\.law", l) for l in rows), "only plant sets"
+# listed in the order names are looked up (sarec(1), FILES): user, shipped, plugin, then cwd
+kinds = [re.match(r"^. (\w+)", l).group(1) for l in rows]
+order = ["user", "shipped", "plugin", "cwd"]
+assert [order.index(k) for k in kinds] == sorted(order.index(k) for k in kinds), kinds
 if have_s4t:
     assert re.search(r"^. shipped +s4t-nominal\.plant", s, re.M), "shipped set listed"
 

@@ -1,0 +1,45 @@
+/*
+ * find.h -- plant sets and control laws found by name through one search path.
+ *
+ * A name (no '/', and no file of that name in the working directory) is looked up in
+ * these folders, first match wins (sarec(1), FILES, "Names and the search path"):
+ *
+ *   1. each folder of $SAREC_PATH (colon-separated), its plants/ or laws/ subfolder first;
+ *   2. the user folder ($SAREC_USER_DIR, else $XDG_DATA_HOME/sarec, else
+ *      ~/.local/share/sarec), its plants/ or laws/ subfolder first;
+ *   3. the shipped data (util_data_dir()/plants or /laws);
+ *   4. the plugin folder (util_plugin_dir()), for plant and law plugins.
+ *
+ * In a folder, NAME matches NAME itself, NAME.plant (NAME.law) and NAME.so; two of them in
+ * one folder make the name ambiguous.  A name that matches nothing exactly matches a
+ * file whose name starts with it, when exactly one does.  Anything else -- a path, or a
+ * file in the working directory -- is taken as it is (messages then name it as given); a
+ * name found becomes the absolute path of the file.
+ *
+ * Ownership: nothing is allocated that outlives a call.  Failure: -1 with one line in err:
+ * for an unknown name the names that exist, for an ambiguous one the candidates.
+ */
+#ifndef SAREC_FIND_H
+#define SAREC_FIND_H
+
+#include <stddef.h>
+
+enum { FIND_PLANT = 0, FIND_LAW = 1 };
+
+/* Resolve what (a name or a path) of kind FIND_PLANT or FIND_LAW into out: a path as it
+ * is, a name as the absolute path of the file found.  0, or -1 with the message in err. */
+int find_resolve(int kind, const char *what, char *out, size_t outlen, char *err, size_t errlen);
+
+/* Call fn once for each plant set (.plant, plant plugin) or law (.law, law plugin) in the
+ * search path, in search order, each file once; where is "path", "user", "shipped" or
+ * "plugin".  Plugins are recognised by loading them (the plugin folders are trusted). */
+void find_each(int kind, void (*fn)(const char *path, const char *where, void *ctx), void *ctx);
+
+/* The user folder (see above) into buf; "" when neither variable nor $HOME is set. */
+void find_user_dir(char *buf, size_t len);
+
+/* 1 if path is a plugin of the kind (SAREC_KIND_PLANT or SAREC_KIND_LAW), not one of the
+ * built-in file readers (plantfile.so, lawfile.so). */
+int find_is_plugin(const char *path, int ldr_kind);
+
+#endif
