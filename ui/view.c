@@ -66,6 +66,27 @@ static void flutter_text(const tui *t, const eng_info *in, char *buf, size_t len
         snprintf(buf, len, "flutter none in grid (q<=%g)", r->q_max);
 }
 
+/* Row 0: " sarec VERSION  SOURCE" and "[STATE]" at the right edge; a source too long for
+ * the room between them loses its beginning ("..." in its place), never the state. */
+static void draw_title(const char *source, const char *state, attr_t head)
+{
+    char left[64], cut[1100];
+    snprintf(left, sizeof left, " sarec %s  ", SAREC_VERSION);
+    int right = (int)strlen(state) + 3; /* "[state] " */
+    int room = COLS - (int)strlen(left) - right - 1;
+    size_t n = strlen(source);
+    if (room < 8)
+        source = "";
+    else if (n > (size_t)room) {
+        snprintf(cut, sizeof cut, "...%s", source + n - (size_t)(room - 3));
+        source = cut;
+    }
+    attrset(head);
+    mvhline(0, 0, ' ', COLS);
+    put(0, 0, head, "%s%s", left, source);
+    put(0, COLS - right > 0 ? COLS - right : 0, head, "[%s]", state);
+}
+
 /* Status panel rows 0..8; returns the first free row. */
 static int draw_status(tui *t, double now)
 {
@@ -74,12 +95,8 @@ static int draw_status(tui *t, double now)
     if (s->eng)
         eng_get_info(s->eng, &in);
     attr_t head = t->color ? COLOR_PAIR(CP_HEAD) | A_BOLD : A_REVERSE;
-    attrset(head);
-    mvhline(0, 0, ' ', COLS);
-    put(0, 0, head, " sarec %s  %s", SAREC_VERSION,
-        s->eng ? in.plant_source : "(no plant set loaded)");
     const char *st = ss_state_name(s->state);
-    put(0, COLS - (int)strlen(st) - 3 > 0 ? COLS - (int)strlen(st) - 3 : 0, head, "[%s]", st);
+    draw_title(s->eng ? in.plant_source : "(no plant set loaded)", st, head);
     int y = 1;
     if (!s->eng) {
         put(y++, 0, A_NORMAL, "Plant (none)  -- :--plant FILE --mach M --q Q loads one");
