@@ -8,6 +8,7 @@
 #   make bench        benchmarks (reports, never asserts)
 #   make asan         the same build and tests under AddressSanitizer + UBSan, in build-asan/
 #   make install      PREFIX=/usr/local DESTDIR=
+#   make uninstall    the same PREFIX and DESTDIR: removes what install wrote
 #   make deps         install missing Debian packages (needs root)
 #   V=1               show full commands
 
@@ -67,6 +68,10 @@ STD_OUT   := $(sort $(foreach f,$(STD_SRC),$(B)/share/sarec/standards/$(notdir $
 ACT_SRC   := $(wildcard models/actuators/*.act)
 ACT_OUT   := $(foreach f,$(ACT_SRC),$(B)/share/sarec/actuators/$(notdir $(f)))
 HEADER_OUT := $(B)/include/sarec_plugin.h
+# pkg-config: the build tree's names its prefix relative to itself (${pcfiledir}/../..),
+# so plugins build against build/ before install; the installed one names PREFIX
+PC_OUT     := $(B)/lib/pkgconfig/sarec-plugin.pc
+PC_INST    := $(B)/obj/install/sarec-plugin.pc
 
 # ---- the plant-set generator and the plant sets it makes from models/s4t/*.desc
 PLANTGEN_SRC := $(wildcard models/plantgen/*.c)
@@ -85,8 +90,8 @@ UNIT_BIN  := $(patsubst tests/unit/%.c,$(B)/tests/%,$(UNIT_SRC))
 TEST_PLUGIN_SRC := $(wildcard tests/plugins/*.c)
 TEST_PLUGIN_SO  := $(patsubst tests/plugins/%.c,$(B)/tests/plugins/%.so,$(TEST_PLUGIN_SRC))
 
-.PHONY: all run test unit integ bench asan install deps clean valgrind
-all: $(SAREC) $(PLUGIN_SO) $(STD_OUT) $(ACT_OUT) $(HEADER_OUT) $(B)/share/pkgconfig/sarec-plugin.pc \
+.PHONY: all run test unit integ bench asan install uninstall deps clean valgrind FORCE
+all: $(SAREC) $(PLUGIN_SO) $(STD_OUT) $(ACT_OUT) $(HEADER_OUT) $(PC_OUT) \
      $(PLANTGEN) $(PLANT_OUT) $(LAW_STAMP)
 
 # fuzz harnesses (FUZZ_BIN, fuzz-bins, fuzz-replay): tests/fuzz/fuzz.mk
@@ -158,7 +163,12 @@ $(HEADER_OUT): plugins/sarec_plugin.h
 	@mkdir -p $(dir $@)
 	$(Q)cp $< $@
 
-$(B)/share/pkgconfig/sarec-plugin.pc: plugins/sarec-plugin.pc.in Makefile
+$(PC_OUT): plugins/sarec-plugin.pc.in Makefile
+	@mkdir -p $(dir $@)
+	$(Q)sed -e 's|@PREFIX@|$${pcfiledir}/../..|g' -e 's|@VERSION@|$(VERSION)|g' $< > $@
+
+# rewritten at every install: PREFIX is the install's, not the build's
+$(PC_INST): plugins/sarec-plugin.pc.in FORCE
 	@mkdir -p $(dir $@)
 	$(Q)sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' $< > $@
 
@@ -196,26 +206,59 @@ fuzz:
 	  EXTRA_LDFLAGS="-fsanitize=address,undefined" fuzz-bins
 	sh tests/fuzz/run.sh build-fuzz $(FUZZ_SECONDS) $(FUZZ)
 
-install: all
-	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/lib/sarec/plugins \
-	  $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/share/sarec/standards \
-	  $(DESTDIR)$(PREFIX)/share/sarec/actuators $(DESTDIR)$(PREFIX)/share/sarec/plants \
-	  $(DESTDIR)$(PREFIX)/share/pkgconfig $(DESTDIR)$(PREFIX)/share/man/man1 \
-	  $(DESTDIR)$(PREFIX)/share/man/man5 $(DESTDIR)$(PREFIX)/share/man/man7
-	install -m 755 $(SAREC) $(PLANTGEN) $(DESTDIR)$(PREFIX)/bin/
-	install -m 644 $(PLANT_OUT) $(DESTDIR)$(PREFIX)/share/sarec/plants/
-	$(if $(LAW_OUT),install -d $(DESTDIR)$(PREFIX)/share/sarec/laws && \
-	  install -m 644 $(LAW_OUT) $(DESTDIR)$(PREFIX)/share/sarec/laws/)
-	install -m 755 $(PLUGIN_SO) $(DESTDIR)$(PREFIX)/lib/sarec/plugins/
-	install -m 644 plugins/sarec_plugin.h $(DESTDIR)$(PREFIX)/include/
-	install -m 644 $(STD_OUT) $(DESTDIR)$(PREFIX)/share/sarec/standards/
-	$(if $(ACT_OUT),install -m 644 $(ACT_OUT) $(DESTDIR)$(PREFIX)/share/sarec/actuators/)
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(VERSION)|g' plugins/sarec-plugin.pc.in \
-	  > $(DESTDIR)$(PREFIX)/share/pkgconfig/sarec-plugin.pc
-	chmod 644 $(DESTDIR)$(PREFIX)/share/pkgconfig/sarec-plugin.pc
-	install -m 644 man/*.1 $(DESTDIR)$(PREFIX)/share/man/man1/
-	install -m 644 man/*.5 $(DESTDIR)$(PREFIX)/share/man/man5/
-	install -m 644 man/*.7 $(DESTDIR)$(PREFIX)/share/man/man7/
+# ---- what `make install` writes and `make uninstall` removes: one list of groups, each
+#      files (INST_SRC_g) into a folder of PREFIX (INST_DIR_g) with a mode (INST_MODE_g)
+INST_GROUPS      := bin plugins header pc std act plants laws man1 man5 man7
+INST_SRC_bin     := $(SAREC) $(PLANTGEN)
+INST_SRC_plugins := $(PLUGIN_SO)
+INST_SRC_header  := $(HEADER_OUT)
+INST_SRC_pc      := $(PC_INST)
+INST_SRC_std     := $(STD_OUT)
+INST_SRC_act     := $(ACT_OUT)
+INST_SRC_plants  := $(PLANT_OUT)
+INST_SRC_laws    := $(LAW_OUT)
+INST_SRC_man1    := $(wildcard man/*.1)
+INST_SRC_man5    := $(wildcard man/*.5)
+INST_SRC_man7    := $(wildcard man/*.7)
+INST_DIR_bin     := bin
+INST_DIR_plugins := lib/sarec/plugins
+INST_DIR_header  := include
+INST_DIR_pc      := lib/pkgconfig
+INST_DIR_std     := share/sarec/standards
+INST_DIR_act     := share/sarec/actuators
+INST_DIR_plants  := share/sarec/plants
+INST_DIR_laws    := share/sarec/laws
+INST_DIR_man1    := share/man/man1
+INST_DIR_man5    := share/man/man5
+INST_DIR_man7    := share/man/man7
+INST_MODE_bin    := 755
+INST_MODE_plugins := 755
+$(foreach g,$(INST_GROUPS),$(eval INST_MODE_$(g) ?= 644))
+# the folders sarec owns (removed by uninstall when empty), deepest first; bin, include,
+# lib/pkgconfig and share/man/man* are shared and stay
+INST_OWN_DIRS    := $(sort $(filter lib/sarec/% share/sarec/%,$(foreach g,$(INST_GROUPS),$(INST_DIR_$(g))))) \
+                    lib/sarec share/sarec
+
+define inst_group
+	install -d $(DESTDIR)$(PREFIX)/$(INST_DIR_$(1))
+	install -m $(INST_MODE_$(1)) $(INST_SRC_$(1)) $(DESTDIR)$(PREFIX)/$(INST_DIR_$(1))/
+
+endef
+define uninst_group
+	rm -f $(addprefix $(DESTDIR)$(PREFIX)/$(INST_DIR_$(1))/,$(notdir $(INST_SRC_$(1))))
+
+endef
+
+install: all $(PC_INST)
+	$(foreach g,$(INST_GROUPS),$(if $(INST_SRC_$(g)),$(call inst_group,$(g))))
+
+# needs no build: the list is made from the sources; a folder sarec owns that still holds
+# files it did not install (a plugin of your own) is kept, and said so
+uninstall:
+	$(foreach g,$(INST_GROUPS),$(if $(INST_SRC_$(g)),$(call uninst_group,$(g))))
+	@for d in $(INST_OWN_DIRS); do d=$(DESTDIR)$(PREFIX)/$$d; \
+	  [ ! -d "$$d" ] || rmdir "$$d" 2> /dev/null || echo "make uninstall: $$d: not empty, kept"; \
+	done
 
 # valgrind memcheck over a representative set of commands (a few minutes; tests/valgrind.sh)
 valgrind: all

@@ -1,13 +1,44 @@
-# `make install` into a DESTDIR puts the binary, the plugins, the header, the pkg-config
-# file, the standards and the three man pages in place; the example plant plugin of the
-# installed sarec-plugin(7) builds with one cc command against the installed header only,
-# and the installed binary (finding its data and plugins through SAREC_DATADIR and
-# SAREC_PLUGINDIR) describes and runs it; the Python example of sarec-files(5) writes a
-# .plant file the installed plantfile plugin reads; every page renders without warnings.
+# Before install, the example plant plugin of sarec-plugin(7) builds with the flags of
+# the build tree's relocatable pkg-config file (build/lib/pkgconfig) and the built binary
+# loads it.  `make install` into a DESTDIR puts the binary, the plugins, the header, the
+# pkg-config file (naming the real prefix), the standards and the man pages in place; the
+# example builds with one cc command against the installed header only, and with the
+# installed pkg-config file, and the installed binary (finding its data and plugins
+# through SAREC_DATADIR and SAREC_PLUGINDIR) describes and runs it; the Python example of
+# sarec-files(5) writes a .plant file the installed plantfile plugin reads; every page
+# renders without warnings.  `make uninstall` with the same PREFIX and DESTDIR then
+# leaves no file in the DESTDIR, and none of sarec's own folders.
 set -e
 root=$PWD/root
 usr=$root/usr
 fail() { echo "t_install: $*"; exit 1; }
+# the example between BEGIN EXAMPLE and END EXAMPLE of a sarec-plugin(7) source, unescaped
+example() {
+  sed -n '/^\.\\" BEGIN EXAMPLE/,/^\.\\" END EXAMPLE/p' "$1" |
+    sed -e '/^\./d' -e 's/\\-/-/g' -e "s/\\\\(aq/'/g" -e 's/\\e/\\/g'
+}
+command -v pkg-config > /dev/null || fail "no pkg-config (tools/deps.sh)"
+
+# ---- before install: the build tree's pkg-config file
+example "$SAREC_TOP/man/sarec-plugin.7" > myplant-build.c
+[ -s myplant-build.c ] || fail "no example in $SAREC_TOP/man/sarec-plugin.7"
+pcb=$SAREC_BUILD/lib/pkgconfig/sarec-plugin.pc
+[ -s "$pcb" ] || fail "no $pcb"
+grep -q '^prefix=${pcfiledir}/' "$pcb" || fail "$pcb is not relative to \${pcfiledir}: $(grep '^prefix=' "$pcb")"
+flags=$(PKG_CONFIG_PATH="$SAREC_BUILD/lib/pkgconfig" pkg-config --cflags --libs sarec-plugin)
+echo "pkg-config (build tree): $flags"
+case $flags in *"-I$SAREC_BUILD/lib/pkgconfig/../../include "*) ;;
+  *) fail "build-tree flags do not point into $SAREC_BUILD: $flags" ;; esac
+cc $flags -o myplant-build.so myplant-build.c ||
+  fail "the example does not build with the build tree's pkg-config flags"
+"$SAREC" info ./myplant-build.so > info-build.txt ||
+  { cat info-build.txt; fail "sarec info myplant-build.so (built against the build tree) failed"; }
+grep -q '^plant set *myplant$' info-build.txt || fail "sarec info does not name the plant set"
+# relocatable: a copy of the tree's include/ and lib/pkgconfig/ elsewhere gives flags into it
+mkdir -p moved/lib && cp -r "$SAREC_BUILD/include" moved/ && cp -r "$SAREC_BUILD/lib/pkgconfig" moved/lib/
+flags=$(PKG_CONFIG_PATH="$PWD/moved/lib/pkgconfig" pkg-config --cflags sarec-plugin)
+case $flags in "-I$PWD/moved/lib/pkgconfig/../../include "*) ;;
+  *) fail "the moved pkg-config file does not follow its folder: $flags" ;; esac
 
 make -C "$SAREC_TOP" install PREFIX=/usr DESTDIR="$root" B="$SAREC_BUILD" \
   > make.log 2>&1 || { tail -n 30 make.log; fail "make install failed"; }
@@ -15,20 +46,19 @@ make -C "$SAREC_TOP" install PREFIX=/usr DESTDIR="$root" B="$SAREC_BUILD" \
 # ---- what is installed
 [ -x "$usr/bin/sarec" ] || fail "no executable usr/bin/sarec"
 for f in lib/sarec/plugins/plantfile.so lib/sarec/plugins/typsec.so \
-         include/sarec_plugin.h share/pkgconfig/sarec-plugin.pc \
+         include/sarec_plugin.h lib/pkgconfig/sarec-plugin.pc \
          share/sarec/standards/s4t.std share/sarec/standards/typsec.std \
          share/man/man1/sarec.1 share/man/man5/sarec-files.5 \
          share/man/man7/sarec-plugin.7; do
   [ -s "$usr/$f" ] || fail "usr/$f not installed"
 done
-grep -qx 'prefix=/usr' "$usr/share/pkgconfig/sarec-plugin.pc" ||
-  fail "sarec-plugin.pc does not say prefix=/usr: $(head -n 1 "$usr/share/pkgconfig/sarec-plugin.pc")"
+grep -qx 'prefix=/usr' "$usr/lib/pkgconfig/sarec-plugin.pc" ||
+  fail "sarec-plugin.pc does not say prefix=/usr: $(grep '^prefix=' "$usr/lib/pkgconfig/sarec-plugin.pc")"
 
 # ---- the example plugin of sarec-plugin(7): extract, unescape, build against the
 # installed header only
 man7=$usr/share/man/man7/sarec-plugin.7
-sed -n '/^\.\\" BEGIN EXAMPLE/,/^\.\\" END EXAMPLE/p' "$man7" |
-  sed -e '/^\./d' -e 's/\\-/-/g' -e "s/\\\\(aq/'/g" -e 's/\\e/\\/g' > myplant.c
+example "$man7" > myplant.c
 [ -s myplant.c ] || fail "no example between BEGIN EXAMPLE and END EXAMPLE in $man7"
 grep -q 'sarec_plugin_entry' myplant.c || fail "the extracted example has no entry point"
 if grep -n '\\[(f*]' myplant.c; then fail "roff escapes left in the extracted example"; fi
@@ -38,12 +68,11 @@ if command -v nm > /dev/null; then
   exported=$(nm -D --defined-only myplant.so | awk '$2 == "T" { print $3 }')
   [ "$exported" = sarec_plugin_entry ] || fail "myplant.so exports: $exported"
 fi
-if command -v pkg-config > /dev/null; then
-  flags=$(PKG_CONFIG_PATH="$usr/share/pkgconfig" PKG_CONFIG_SYSROOT_DIR="$root" \
-    pkg-config --cflags --libs sarec-plugin)
-  echo "pkg-config: $flags"
-  cc $flags -o myplant-pc.so myplant.c || fail "the example does not build with pkg-config flags"
-fi
+flags=$(PKG_CONFIG_PATH="$usr/lib/pkgconfig" PKG_CONFIG_SYSROOT_DIR="$root" \
+  pkg-config --cflags --libs sarec-plugin)
+echo "pkg-config (installed): $flags"
+cc $flags -o myplant-pc.so myplant.c || fail "the example does not build with pkg-config flags"
+cmp -s myplant.c myplant-build.c || fail "the installed sarec-plugin(7) example differs from the source's"
 
 # ---- the installed binary with its installed data and plugins
 export SAREC_DATADIR="$usr/share/sarec" SAREC_PLUGINDIR="$usr/lib/sarec/plugins"
@@ -57,6 +86,9 @@ grep -q "^standard *S4T ($SAREC_DATADIR/standards/s4t.std)" info.txt ||
 "$usr/bin/sarec" info r.h5 > rec.txt || { cat rec.txt; fail "sarec info r.h5 failed"; }
 grep -q '^  status *completed$' rec.txt || fail "record not completed: $(grep status rec.txt)"
 grep -q '^  n_samples *1000$' rec.txt || fail "record does not hold 1000 samples"
+"$usr/bin/sarec" info ./myplant-pc.so > info-pc.txt ||
+  { cat info-pc.txt; fail "sarec info myplant-pc.so (built with the installed .pc) failed"; }
+grep -q '^plant set *myplant$' info-pc.txt || fail "sarec info myplant-pc.so does not name the plant set"
 
 # ---- the Python example of sarec-files(5), read by the installed plantfile plugin
 if /usr/bin/python3 -c 'import msgpack' 2> /dev/null; then
@@ -87,4 +119,14 @@ if command -v man > /dev/null; then
 else
   echo "no man: pages not rendered"
 fi
+
+# ---- make uninstall: every file gone, and sarec's own folders
+make -C "$SAREC_TOP" uninstall PREFIX=/usr DESTDIR="$root" B="$SAREC_BUILD" \
+  > uninstall.log 2>&1 || { tail -n 30 uninstall.log; fail "make uninstall failed"; }
+left=$(find "$root" ! -type d)
+[ -z "$left" ] || fail "make uninstall left files: $left"
+for d in lib/sarec share/sarec; do
+  [ ! -e "$usr/$d" ] || fail "make uninstall left usr/$d"
+done
+echo "after uninstall, folders only: $(cd "$root" && find . -mindepth 1 | sort | tr '\n' ' ')"
 echo "t_install: ok"
