@@ -89,7 +89,9 @@ static void show_usage(FILE *f)
             "  --rate HZ             also print the padded discrete standard form Ad, Bd,\n"
             "                        Cd, Dd (Tustin at HZ; %%.17g)\n"
             "  --csv                 tables as CSV with a header row, blank-line separated\n"
-            "  --standard NAME       map onto this channel standard, not the law's own\n");
+            "  --standard NAME       map onto this channel standard, not the law's own\n"
+            "                        (default: the law's own; for a plugin that names none,\n"
+            "                        the one installed standard all its channels fit)\n");
 }
 
 /* Parse a positive finite rate in Hz. */
@@ -262,8 +264,10 @@ static void print_law_channels(const law_set *l, const law_std *ls, int csv)
     }
 }
 
-/* Print the key/value description of an opened law. */
-static void print_law_meta(const law_set *l, const std_table *st, double hz, int csv)
+/* Print the key/value description of an opened law; note: how the standard was chosen
+ * when the law names none ("" when it does). */
+static void print_law_meta(const law_set *l, const std_table *st, const char *note, double hz,
+                           int csv)
 {
     const sarec_law_info *in = &l->info;
     const sarec_plugin_header *h = l->plugin.hdr;
@@ -303,7 +307,7 @@ static void print_law_meta(const law_set *l, const std_table *st, double hz, int
     printf("version       %s\n", in->version ? in->version : "");
     printf("point of contact %s\n", in->poc ? in->poc : "");
     printf("release date  %s\n", in->release_date ? in->release_date : "");
-    printf("standard      %s (%s)\n", st->name, st->path);
+    printf("standard      %s (%s)%s\n", st->name, st->path, note);
     printf("notes         ");
     for (const char *p = in->notes ? in->notes : ""; *p; p++) /* continuation lines indented */
         printf(*p == '\n' ? "\n              " : "%c", *p);
@@ -333,7 +337,11 @@ int cmd_law_describe(const char *path, int csv, const char *std_name, double rat
         free(l);
         return 1;
     }
-    print_law_meta(l, &st, hz, csv);
+    const char *note = "";
+    if (!l->info.standard || !l->info.standard[0])
+        note = std_name && std_name[0] ? " -- from --standard (the law names none)"
+                                       : " -- inferred from its channels (the law names none)";
+    print_law_meta(l, &st, note, hz, csv);
     print_law_channels(l, &ls, csv);
     if (!csv) {
         printf("\nstates       ");

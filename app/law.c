@@ -4,6 +4,8 @@
 
 #include <cblas.h>
 #include <complex.h>
+#include <dirent.h>
+#include <errno.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -445,6 +447,79 @@ int law_open(law_set *l, const char *path, const law_std *ls, double h, char *er
     return 0;
 }
 
+/* scandir filter: a visible NAME.std. */
+static int is_std_file(const struct dirent *d)
+{
+    size_t n = strlen(d->d_name);
+    return d->d_name[0] != '.' && n > 4 && !strcmp(d->d_name + n - 4, ".std");
+}
+
+/* 1 if every sensor and control of the opened law l maps onto ls. */
+static int law_fits(const law_set *l, const law_std *ls)
+{
+    char why[400];
+    const char *sub;
+    int slot;
+    double f;
+
+    for (int side = 0; side < 2; side++) {
+        uint32_t cnt = side ? l->info.n_controls : l->info.n_sensors;
+        const sarec_channel *ch = side ? l->info.controls : l->info.sensors;
+        for (uint32_t i = 0; i < cnt; i++)
+            if (law_map_channel(ls, &ch[i], !side, &slot, &f, &sub, why, sizeof why))
+                return 0;
+    }
+    return 1;
+}
+
+/* For a law that names no standard: load into t the one standard of the data folder's
+ * standards/ onto which all its channels map; -1 when none or several do. */
+static int infer_std(const law_set *l, std_table *t, char *err, size_t errlen)
+{
+    const sarec_law_info *in = &l->info;
+    char dir[1024], why[UTIL_ERRLEN], names[256] = "";
+    struct dirent **ent = NULL;
+    int n, fits = 0;
+
+    if (!in->sensors || !in->controls || in->n_sensors > LAW_SENSORS ||
+        in->n_controls > LAW_CONTROLS)
+        return util_err(err, errlen, "%s: field 'standard': the law names no channel standard",
+                        l->source);
+    snprintf(dir, sizeof dir, "%s/standards", util_data_dir());
+    if ((n = scandir(dir, &ent, is_std_file, alphasort)) < 0)
+        return util_err(err, errlen, "%s: field 'standard': the law names no channel standard, "
+                        "and %s cannot be read: %s", l->source, dir, strerror(errno));
+    for (int i = 0; i < n; i++) {
+        char name[64];
+        std_table c;
+        law_std ls;
+        snprintf(name, sizeof name, "%.*s", (int)(strlen(ent[i]->d_name) - 4), ent[i]->d_name);
+        free(ent[i]);
+        if (std_load_named(&c, name, why, sizeof why)) /* not a standard by that name */
+            continue;
+        if (law_std_make(&ls, &c, why, sizeof why) == 0 && law_fits(l, &ls)) {
+            size_t k = strlen(names);
+            snprintf(names + k, sizeof names - k, "%s%s", k ? ", " : "", c.name);
+            if (!fits++) {
+                *t = c;
+                continue;
+            }
+        }
+        std_free(&c);
+    }
+    free(ent);
+    if (fits == 1)
+        return 0;
+    if (fits) {
+        std_free(t);
+        memset(t, 0, sizeof *t);
+        return util_err(err, errlen, "%s: field 'standard': the law names no channel standard, "
+                        "and its channels fit several in %s (%s)", l->source, dir, names);
+    }
+    return util_err(err, errlen, "%s: field 'standard': the law names no channel standard, and "
+                    "no standard in %s has all its channels", l->source, dir);
+}
+
 /* Open, load the standard the law (or the caller) names, map and discretize. */
 int law_open_with_std(law_set *l, const char *path, const char *std_name, std_table *t,
                       law_std *ls, double h, char *err, size_t errlen)
@@ -459,11 +534,9 @@ int law_open_with_std(law_set *l, const char *path, const char *std_name, std_ta
     if (!name)
         name = l->info.standard;
     if (!name || !name[0]) {
-        util_err(err, errlen, "%s: field 'standard': the law names no channel standard",
-                 l->source);
-        goto fail;
-    }
-    if (std_load_named(t, name, serr, sizeof serr)) {
+        if (infer_std(l, t, err, errlen))
+            goto fail;
+    } else if (std_load_named(t, name, serr, sizeof serr)) {
         util_err(err, errlen, "%s: channel standard '%s': %s", l->source, name, serr);
         goto fail;
     }

@@ -87,8 +87,10 @@ int law_open(law_set *l, const char *path, const law_std *ls, double h, char *er
              size_t errlen);
 
 /* law_open with the standard loaded here: the one named std_name, or (std_name NULL or
- * "") the one the law names in its `standard` field.  t and ls are the caller's, filled
- * here; release with law_free(l) then std_free(t).  On failure both are released. */
+ * "") the one the law names in its `standard` field, or (a law plugin that names none)
+ * the one standard of <datadir>/standards onto which all the law's channels map (refused
+ * when none or several do).  t and ls are the caller's, filled here; release with
+ * law_free(l) then std_free(t).  On failure both are released. */
 int law_open_with_std(law_set *l, const char *path, const char *std_name, std_table *t,
                       law_std *ls, double h, char *err, size_t errlen);
 
