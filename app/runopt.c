@@ -40,7 +40,8 @@ void ro_usage(FILE *f)
             "  --diverge-limit G     accelerometer bound for divergence (default 1e4 g)\n"
             "  --q-ramp Q0:Q1:T      q moves linearly from Q0 to Q1 psf over T s, then holds\n"
             "                        (with --mach, instead of --q; dense integrator; QBAR)\n"
-            "  --pace X              X times real time (default: as fast as possible)\n"
+            "  --pace X              X times real time, 0 as fast as possible (default 0;\n"
+            "                        1 in the TUI)\n"
             "  --out FILE.h5         run record (default run-<UTC time>.h5)\n"
             "  --force               overwrite an existing record\n"
             "  --integrator auto|dense  state-update form (default auto: modal if sound)\n"
@@ -190,10 +191,10 @@ int ro_parse(ro_opts *o, int argc, char **argv, char *err, size_t errlen)
             o->given |= RO_EXCITE;
             break;
         case 'i': cfg->input_file = optarg; o->given |= RO_INPUT; break;
-        case 'a':
-            if (parse_double(optarg, &v) || v <= 0)
+        case 'a': /* 0: as fast as possible, the engine's default */
+            if (parse_double(optarg, &v) || v < 0)
                 goto bad_number;
-            cfg->pace = v;
+            cfg->pace = v > 0 ? v : 0; /* not -0 */
             o->given |= RO_PACE;
             break;
         case 'o': cfg->out_path = optarg; o->given |= RO_OUT; break;
