@@ -22,6 +22,10 @@ for v in ("-1", "nan", "fast"):
     assert r.returncode == 2 and r.stderr == f"sarec run: invalid value '{v}' for --pace\n", \
         r.stderr
 
+r = subprocess.run([tt.SAREC, "run", "--plant", tt.PLANT, "--point", "0,0", "--duration", "5",
+                    "--pace", "0", "--out", "run.h5", "--quiet"], capture_output=True, text=True)
+assert r.returncode == 0, r.stderr
+
 # ---- in tmux
 tt.pack_laws()
 t = tt.Tui(tt.run_args("--pace", "0", "--duration", "30", "--out", "fast.h5"), name="pace")
