@@ -67,6 +67,9 @@ STD_SRC   := $(sort $(wildcard models/standards/*.std) $(wildcard models/*/*.std
 STD_OUT   := $(sort $(foreach f,$(STD_SRC),$(B)/share/sarec/standards/$(notdir $(f))))
 ACT_SRC   := $(wildcard models/actuators/*.act)
 ACT_OUT   := $(foreach f,$(ACT_SRC),$(B)/share/sarec/actuators/$(notdir $(f)))
+# the S4T model descriptions, shipped beside the sets they make (sarec-plantgen NAME finds them)
+MODEL_SRC := $(wildcard models/s4t/*.desc models/s4t/*.inc)
+MODEL_OUT := $(foreach f,$(MODEL_SRC),$(B)/share/sarec/models/$(notdir $(f)))
 HEADER_OUT := $(B)/include/sarec_plugin.h
 # pkg-config: the build tree's names its prefix relative to itself (${pcfiledir}/../..),
 # so plugins build against build/ before install; the installed one names PREFIX
@@ -91,7 +94,7 @@ TEST_PLUGIN_SRC := $(wildcard tests/plugins/*.c)
 TEST_PLUGIN_SO  := $(patsubst tests/plugins/%.c,$(B)/tests/plugins/%.so,$(TEST_PLUGIN_SRC))
 
 .PHONY: all run test unit integ bench asan install uninstall deps clean valgrind FORCE
-all: $(SAREC) $(PLUGIN_SO) $(STD_OUT) $(ACT_OUT) $(HEADER_OUT) $(PC_OUT) \
+all: $(SAREC) $(PLUGIN_SO) $(STD_OUT) $(ACT_OUT) $(MODEL_OUT) $(HEADER_OUT) $(PC_OUT) \
      $(PLANTGEN) $(PLANT_OUT) $(LAW_STAMP)
 
 # fuzz harnesses (FUZZ_BIN, fuzz-bins, fuzz-replay): tests/fuzz/fuzz.mk
@@ -155,6 +158,10 @@ $(LAW_STAMP): $(LAW_SRC) $(SAREC) $(STD_OUT)
 	  $(SAREC) law pack $$f -o $(dir $@)$$(basename $$f .txt).law --force > /dev/null || exit 1; \
 	done; touch $@
 
+$(B)/share/sarec/models/%: models/s4t/%
+	@mkdir -p $(dir $@)
+	$(Q)cp $< $@
+
 $(B)/share/sarec/actuators/%.act: models/actuators/%.act
 	@mkdir -p $(dir $@)
 	$(Q)cp $< $@
@@ -208,13 +215,14 @@ fuzz:
 
 # ---- what `make install` writes and `make uninstall` removes: one list of groups, each
 #      files (INST_SRC_g) into a folder of PREFIX (INST_DIR_g) with a mode (INST_MODE_g)
-INST_GROUPS      := bin plugins header pc std act plants laws man1 man5 man7
+INST_GROUPS      := bin plugins header pc std act models plants laws man1 man5 man7
 INST_SRC_bin     := $(SAREC) $(PLANTGEN)
 INST_SRC_plugins := $(PLUGIN_SO)
 INST_SRC_header  := $(HEADER_OUT)
 INST_SRC_pc      := $(PC_INST)
 INST_SRC_std     := $(STD_OUT)
 INST_SRC_act     := $(ACT_OUT)
+INST_SRC_models  := $(MODEL_OUT)
 INST_SRC_plants  := $(PLANT_OUT)
 INST_SRC_laws    := $(LAW_OUT)
 INST_SRC_man1    := $(wildcard man/*.1)
@@ -226,6 +234,7 @@ INST_DIR_header  := include
 INST_DIR_pc      := lib/pkgconfig
 INST_DIR_std     := share/sarec/standards
 INST_DIR_act     := share/sarec/actuators
+INST_DIR_models  := share/sarec/models
 INST_DIR_plants  := share/sarec/plants
 INST_DIR_laws    := share/sarec/laws
 INST_DIR_man1    := share/man/man1

@@ -18,6 +18,7 @@ int cmd_rms(int argc, char **argv);       /* cmd_rms.c: channel statistics */
 int cmd_stability(int argc, char **argv); /* cmd_clstab.c: closed-loop eigenvalues over q */
 int cmd_sigma(int argc, char **argv);     /* cmd_clstab.c: singular values of I + L */
 int cmd_batch(int argc, char **argv);     /* cmd_batch.c: many runs from a plan */
+int cmd_which(int argc, char **argv);     /* cmd_which.c: the file a name stands for */
 
 /* Describe the control law at path (.law file or law plugin) as `sarec law show` does:
  * metadata and channel mapping, and with matrices the padded discrete standard form at

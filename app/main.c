@@ -25,6 +25,7 @@ static void usage(FILE *f)
             "  stability  closed-loop eigenvalues and margins of a plant set with a law\n"
             "  sigma      singular values of the return difference I + L over frequency\n"
             "  batch      many runs from a plan file, in parallel, resumable, sharded\n"
+            "  which      the file a plant-set or law name stands for\n"
             "\n"
             "`sarec <command> --help` describes each; see sarec(1).\n");
 }
@@ -66,6 +67,8 @@ int main(int argc, char **argv)
         return cmd_sigma(argc - 1, argv + 1);
     if (!strcmp(c, "batch"))
         return cmd_batch(argc - 1, argv + 1);
+    if (!strcmp(c, "which"))
+        return cmd_which(argc - 1, argv + 1);
     fprintf(stderr, "sarec: unknown command '%s'\n", c);
     usage(stderr);
     return 2;

@@ -3,6 +3,8 @@
  *
  *   sarec-plantgen DESC -o OUT.plant [--modes]
  *
+ * DESC is a file, or the name of a shipped description (s4t-ballasted:
+ * <exe>/../share/sarec/models/s4t-ballasted.desc).
  * Reads the model description DESC, builds the structure, its modes and the strips, and
  * writes the plant set OUT.plant over the description's Mach x q grid.  --modes also
  * prints the natural frequencies.  Exit status: 0 done, 1 failure (one line on stderr
@@ -14,6 +16,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <limits.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #ifndef SAREC_VERSION
 #define SAREC_VERSION "0.0.0"
@@ -21,6 +26,26 @@
 
 /* OpenBLAS: one thread, so the sums (and the written bytes) do not depend on the machine. */
 void openblas_set_num_threads(int n);
+
+/* DESC as given when it is a path or a file here; else the shipped description of that
+ * name, if there is one (into buf). */
+static const char *find_desc(const char *desc, char *buf, size_t len)
+{
+    char exe[PATH_MAX];
+    ssize_t n;
+    struct stat st;
+    if (strchr(desc, '/') || !stat(desc, &st) ||
+        (n = readlink("/proc/self/exe", exe, sizeof exe - 1)) <= 0)
+        return desc;
+    exe[n] = 0;
+    char *slash = strrchr(exe, '/');
+    if (slash)
+        *slash = 0;
+    size_t k = strlen(desc);
+    snprintf(buf, len, "%s/../share/sarec/models/%s%s", exe, desc,
+             k > 5 && !strcmp(desc + k - 5, ".desc") ? "" : ".desc");
+    return stat(buf, &st) ? desc : buf;
+}
 
 static void usage(FILE *f)
 {
@@ -30,7 +55,9 @@ static void usage(FILE *f)
                "finite-element structure (fuselage beam on mounts, swept wing, nacelles on\n"
                "pylons, control surfaces), its natural modes, strip-theory unsteady\n"
                "aerodynamics (Theodorsen, Jones lags, Kussner gusts) over the Mach x q grid.\n"
-               "The description format is in sarec-files(5), MODEL DESCRIPTIONS.\n"
+               "The description format is in sarec-files(5), MODEL DESCRIPTIONS.  DESC is a\n"
+               "file, or the name of a shipped description (s4t-nominal, s4t-ballasted,\n"
+               "s4t-alt: share/sarec/models/NAME.desc beside the binary's folder).\n"
                "\n"
                "  -o FILE     the plant set to write (required)\n"
                "  --modes     print the natural frequencies (Hz) on stdout\n"
@@ -104,6 +131,8 @@ int main(int argc, char **argv)
     char err[1024];
     memset(&fe, 0, sizeof fe), memset(&ae, 0, sizeof ae), memset(&L, 0, sizeof L);
     int rc = 1;
+    char found[PATH_MAX + 64];
+    desc = find_desc(desc, found, sizeof found);
     if (pg_desc_read(&d, desc, err, sizeof err) || pg_fe_build(&fe, &d, err, sizeof err) ||
         pg_aero_build(&ae, &d, &fe, err, sizeof err) ||
         pg_layout_make(&L, &d, &fe, err, sizeof err))
