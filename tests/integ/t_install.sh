@@ -102,6 +102,18 @@ else
   echo "no python3-msgpack: sarec-files(5) example not run"
 fi
 
+# ---- shipped sets and laws by name, from another folder, with the installed binary alone
+mkdir -p elsewhere
+( cd elsewhere && env -u SAREC_DATADIR -u SAREC_PLUGINDIR -u SAREC_PATH "$usr/bin/sarec" run \
+    --plant s4t-ballasted --mach 0.95 --q 50 --law1 SarecFSS_B_m095q055_v1 \
+    --set cmd_fdbk=closed --duration 0.5 --out n.h5 ) || fail "run by names (installed) failed"
+real=$(cd "$usr" && pwd -P)
+"$usr/bin/sarec" info elsewhere/n.h5 > names.txt
+grep -q "plant_source = $real/share/sarec/plants/s4t-ballasted.plant$" names.txt &&
+  grep -q "sys1_source = $real/share/sarec/laws/SarecFSS_B_m095q055_v1.law$" names.txt ||
+  { grep _source names.txt; fail "the record does not name the installed files"; }
+echo "names: s4t-ballasted and SarecFSS_B_m095q055_v1 found in $real/share/sarec"
+
 # ---- the pages render without warnings, and the rendered example is the same C
 if command -v man > /dev/null; then
   loc=C
