@@ -28,7 +28,9 @@ CC        ?= cc
 OPT       ?= -O2 -g
 WARN      := -Wall -Wextra -Werror -Wshadow -Wpointer-arith -Wstrict-prototypes \
              -Wmissing-prototypes -Wformat=2 -Wno-unused-parameter -Wno-format-truncation
-CFLAGS_ALL := -std=c11 -D_GNU_SOURCE $(OPT) $(WARN) $(PKG_CFLAGS) -Iapp -Iplugins \
+ROOMS      := app/engine app/analysis app/cli
+ROOM_INC   := $(addprefix -I,$(ROOMS))
+CFLAGS_ALL := -std=c11 -D_GNU_SOURCE $(OPT) $(WARN) $(PKG_CFLAGS) $(ROOM_INC) -Iplugins \
              -DSAREC_VERSION='"$(VERSION)"' $(EXTRA_CFLAGS) -MMD -MP
 LDLIBS_ALL := $(PKG_LIBS) -ldl -lm $(EXTRA_LDFLAGS)
 
@@ -38,8 +40,9 @@ else
 Q := @
 endif
 
-# ---- the engine library (everything in app/ but main.c, plus the loader)
-ENGINE_SRC := $(filter-out app/main.c,$(wildcard app/*.c)) plugins/loader.c
+# ---- the rooms of app/ (ARCHITECTURE.md): engine <- analysis <- cli; libsarec.a holds all
+#      three but main.c, for the sarec binary, the unit tests and the fuzz harnesses
+ENGINE_SRC := $(filter-out app/cli/main.c,$(foreach r,$(ROOMS),$(wildcard $(r)/*.c)))
 ENGINE_OBJ := $(patsubst %.c,$(B)/obj/%.o,$(ENGINE_SRC))
 LIBSAREC   := $(B)/obj/libsarec.a
 SAREC      := $(B)/bin/sarec
@@ -47,7 +50,7 @@ SAREC      := $(B)/bin/sarec
 # ---- the terminal interface (ui/): linked into the sarec binary only, not libsarec
 UI_SRC     := $(wildcard ui/*.c)
 UI_OBJ     := $(patsubst %.c,$(B)/obj/%.o,$(UI_SRC))
-$(UI_OBJ) $(B)/obj/app/main.o: CFLAGS_ALL += $(NCURSES_CFLAGS) -Iui
+$(UI_OBJ) $(B)/obj/app/cli/main.o: CFLAGS_ALL += $(NCURSES_CFLAGS) -Iui
 
 # ---- plugins: each folder listed here (that has sources) becomes
 #      $(B)/lib/sarec/plugins/<folder>.so
@@ -114,7 +117,7 @@ $(LIBSAREC): $(ENGINE_OBJ)
 	@$(if $(Q),echo "  AR      $@")
 	$(Q)rm -f $@ && ar rcs $@ $^
 
-$(SAREC): $(B)/obj/app/main.o $(UI_OBJ) $(LIBSAREC)
+$(SAREC): $(B)/obj/app/cli/main.o $(UI_OBJ) $(LIBSAREC)
 	@mkdir -p $(dir $@)
 	@$(if $(Q),echo "  LD      $@")
 	$(Q)$(CC) $(OPT) $(EXTRA_CFLAGS) -o $@ $^ $(NCURSES_LIBS) $(LDLIBS_ALL)

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """sarec_cl.py -- the discrete closed loop `sarec run` flies with one control law, built
-in numpy/scipy independently of the C code (app/clstab.c), for laws/design.py and the
+in numpy/scipy independently of the C code (app/analysis/clstab.c), for laws/design.py and the
 integration tests.
 
 At step h: the plant's RK4 map (Phi, Gamma of plant.h), each commanded surface's actuator

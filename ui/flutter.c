@@ -6,9 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "plantset.h"
-#include "stability.h"
-#include "util.h"
+#include "sarec_analysis.h"
+#include "sarec_engine.h"
 
 typedef struct model_ctx {
     const ps_set *s;

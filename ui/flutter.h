@@ -1,6 +1,6 @@
 /*
  * flutter.h -- the open-loop flutter q of the status panel, computed off the UI thread:
- * the plant set opened a second time (its own ps_set) and app/stability.h run over its q
+ * the plant set opened a second time (its own ps_set) and app/analysis/stability.h run over its q
  * grid at one Mach, crossings refined on the plant's models, as `sarec flutter PLANT
  * --mach M` does.  No curses.
  *

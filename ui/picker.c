@@ -11,11 +11,8 @@
 #include <strings.h>
 #include <sys/stat.h>
 
-#include "find.h"
-#include "loader.h"
-#include "plantset.h"
+#include "sarec_engine.h"
 #include "tui_int.h"
-#include "util.h"
 
 #define PK_MAX 1024
 

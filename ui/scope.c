@@ -6,7 +6,7 @@
 #include <string.h>
 #include <wchar.h>
 
-#include "util.h"
+#include "sarec_engine.h"
 
 #define SC_MAX_COLS 512
 #define SC_MAX_ROWS 64

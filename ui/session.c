@@ -8,8 +8,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "flags.h"
-#include "util.h"
+#include "sarec_engine.h"
 
 #define LAG_MAX_S 0.5 /* s of simulated time behind the pace before re-anchoring */
 

@@ -22,8 +22,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "engine.h"
-#include "runopt.h"
+#include "sarec_engine.h"
 
 #define SS_PATH 1024
 #define SS_ITEM 256

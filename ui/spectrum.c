@@ -7,7 +7,7 @@
 #include <string.h>
 #include <wchar.h>
 
-#include "util.h"
+#include "sarec_engine.h"
 
 #define SP_MAX_COLS 512
 #define SP_MAX_ROWS 64

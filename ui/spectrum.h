@@ -1,5 +1,5 @@
 /*
- * spectrum.h -- the TUI's spectrum panel: a Welch PSD (app/spectral.h: Hann, 50 %
+ * spectrum.h -- the TUI's spectrum panel: a Welch PSD (app/analysis/spectral.h: Hann, 50 %
  * overlap, constant detrend, segments of about 2 s) of the most recent samples of a
  * scope's ring (up to SP_SPAN_S s), log magnitude against frequency 0..fmax Hz, drawn with
  * braille cells in UTF-8 and ASCII otherwise, the peak (largest line above SP_FMIN_HZ)
@@ -17,8 +17,8 @@
 
 #include <curses.h>
 
+#include "sarec_analysis.h"
 #include "scope.h"
-#include "spectral.h"
 
 #define SP_SPAN_S 16.0     /* s of samples used (the ring holds SC_MAX_WINDOW_S) */
 #define SP_FMIN_HZ 0.5     /* Hz: lines below are not candidates for the peak */

@@ -17,9 +17,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "flags.h"
+#include "sarec_engine.h"
 #include "tui_int.h"
-#include "util.h"
 
 #define FRAME_S 0.05      /* s between screen updates: at most 20 per second */
 #define TICK_BUDGET_S 0.035 /* s of simulation per loop pass in fast mode */
@@ -32,15 +31,6 @@ static const double PACES[] = {1, 2, 5, 10, 0};
 static const double DURATIONS[] = {5, 10, 20, 30, 60, 120, 300, 600};
 static const double WINDOWS[] = {0.5, 1, 2, 5, 10, 20};
 
-void tui_say(tui *t, int is_err, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(t->msg, sizeof t->msg, fmt, ap);
-    va_end(ap);
-    t->msg_err = is_err;
-}
-
 /* ---- scopes */
 
 /* Samples of the scoped channels after each eng_advance. */
@@ -52,53 +42,6 @@ static void on_samples(void *ctx, const engine *e)
         size_t n = eng_recent(e, t->sc[i].chan, &v);
         if (n)
             sc_push(&t->sc[i], v, n);
-    }
-}
-
-/* Point scope i at channel idx of the current engine. */
-static void scope_set(tui *t, int i, int idx)
-{
-    const engine *e = t->s.eng;
-    sc_reset(&t->sc[i], idx, eng_channel_name(e, idx), eng_channel_unit(e, idx),
-             eng_channel_group(e, idx));
-}
-
-/* The first channel of group (after channel from), or -1. */
-static int find_group(const engine *e, const char *group, int from)
-{
-    for (int i = from + 1; i < eng_channel_count(e); i++)
-        if (!strcmp(eng_channel_group(e, i), group))
-            return i;
-    return -1;
-}
-
-/* Re-resolve the scopes on a new engine by name; defaults: an accelerometer, a strain
- * gauge (if any), a surface command and its position. */
-static void scopes_attach(tui *t)
-{
-    const engine *e = t->s.eng;
-    if (!e)
-        return;
-    eng_info in;
-    eng_get_info(e, &in);
-    for (int i = 0; i < TUI_MAX_SCOPES; i++)
-        if (t->sc[i].rate_hz != in.rate_hz) {
-            double w = t->sc[i].window_s;
-            sc_free(&t->sc[i]);
-            sc_init(&t->sc[i], in.rate_hz, NULL, 0);
-            t->sc[i].window_s = w;
-            t->sc[i].chan = -1;
-        }
-    const char *want[] = {"ACCEL", "CMD", "POS", "STRAIN"};
-    for (int i = 0; i < TUI_MAX_SCOPES; i++) {
-        int idx = t->sc[i].chan >= 0 ? eng_channel_index(e, t->sc[i].name) : -1;
-        if (idx < 0)
-            idx = find_group(e, want[i], -1);
-        if (idx < 0)
-            idx = i < eng_channel_count(e) ? i : 0;
-        double sc = t->sc[i].scale;
-        scope_set(t, i, idx);
-        t->sc[i].scale = sc;
     }
 }
 
@@ -115,7 +58,7 @@ static void scope_cycle(tui *t, int dir)
             break;
     }
     double sc = t->sc[t->sel].scale;
-    scope_set(t, t->sel, idx);
+    tui_scope_set(t, t->sel, idx);
     t->sc[t->sel].scale = sc;
 }
 
@@ -157,7 +100,7 @@ static void do_start(tui *t, double now)
         tui_say(t, 1, "%s", err);
         return;
     }
-    scopes_attach(t);
+    tui_scopes_attach(t);
     for (int i = 0; i < TUI_MAX_SCOPES; i++)
         t->sc[i].total = 0;
     tui_say(t, 0, "run started -> %s", t->s.out_used);
@@ -194,23 +137,6 @@ static void set_pace(tui *t, int dir, double now)
         tui_say(t, 0, "pace: as fast as possible");
 }
 
-/* A `:` run option applied through the same parser as `sarec run`. */
-int tui_apply_opts(tui *t, const char *line)
-{
-    char err[UTIL_ERRLEN];
-    if (ss_apply_line(&t->s, line, err, sizeof err)) {
-        tui_say(t, 1, "%s", err);
-        return -1;
-    }
-    if (t->s.conf_pending)
-        tui_say(t, 0, "accepted; applies at the next start");
-    else {
-        scopes_attach(t);
-        tui_say(t, 0, "accepted");
-    }
-    return 0;
-}
-
 static void apply_opts(tui *t, const char *line) { tui_apply_opts(t, line); }
 
 static void cycle_duration(tui *t, int dir)
@@ -232,7 +158,7 @@ static void cycle_duration(tui *t, int dir)
 static void cycle_excite(tui *t)
 {
     const engine *e = t->s.eng;
-    int pos = e ? find_group(e, "POS", -1) : -1;
+    int pos = e ? tui_find_group(e, "POS", -1) : -1;
     if (pos < 0) {
         tui_say(t, 1, "the plant has no surface to excite");
         return;
@@ -277,26 +203,6 @@ static void cycle_turb_model(tui *t)
 }
 
 /* ---- keys */
-
-int tui_edit_key(char *buf, size_t *len, size_t cap, int ch)
-{
-    if (ch == 27)
-        return -1;
-    if (ch == '\n' || ch == '\r' || ch == KEY_ENTER)
-        return 1;
-    if (ch == KEY_BACKSPACE || ch == 127 || ch == 8) {
-        if (!*len)
-            return -1;
-        buf[--*len] = 0;
-    } else if (ch == 21) { /* ^U */
-        *len = 0;
-        buf[0] = 0;
-    } else if (ch >= 32 && ch < 256 && *len + 1 < cap) {
-        buf[(*len)++] = (char)ch;
-        buf[*len] = 0;
-    }
-    return 0;
-}
 
 static int cmdline_key(tui *t, int ch)
 {
@@ -721,7 +627,7 @@ int tui_main(int argc, char **argv)
         fprintf(stderr, "sarec: %s\n", err);
         return 1;
     }
-    scopes_attach(t);
+    tui_scopes_attach(t);
 
     setlocale(LC_ALL, "");
     t->utf8 = !strcmp(nl_langinfo(CODESET), "UTF-8");

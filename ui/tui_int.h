@@ -64,7 +64,7 @@ typedef struct tui {
     size_t plen;
 } tui;
 
-/* The message line. */
+/* console.c: the message line. */
 void tui_say(tui *t, int is_err, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 /* Apply a `:` line of run options (message on the message line); 0 or -1. */
@@ -72,6 +72,16 @@ int tui_apply_opts(tui *t, const char *line);
 
 /* Line editing of buf (len bytes of cap): 1 Enter, -1 Esc or backspace on empty, 0 else. */
 int tui_edit_key(char *buf, size_t *len, size_t cap, int ch);
+
+/* Point scope i at channel idx of the current engine. */
+void tui_scope_set(tui *t, int i, int idx);
+
+/* The first channel of group after channel from (-1: from the start), or -1. */
+int tui_find_group(const engine *e, const char *group, int from);
+
+/* Re-resolve the scopes on a new engine by name (defaults: an accelerometer, a command,
+ * a position, a strain gauge). */
+void tui_scopes_attach(tui *t);
 
 /* The picker: open (PK_PLANT or PK_LAW), a key while open, its drawing over rows y0..y0+h-1. */
 void pk_open(tui *t, int mode);

@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "flags.h"
+#include "sarec_engine.h"
 #include "tui_int.h"
 
 attr_t tui_pair(const tui *t, int pair) { return t->color ? COLOR_PAIR(pair) : A_NORMAL; }

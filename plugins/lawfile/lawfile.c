@@ -6,7 +6,7 @@
  * config is the path of the file.  create() reads the whole file, checks the bytes with
  * a bounded, non-recursive walk before msgpack-c builds any object (so no declared size
  * can make it allocate more than the file justifies), unpacks, validates every field
- * (including the naming convention of lawname.h) and copies strings and matrices into
+ * (including the naming convention of sarec_lawname.h) and copies strings and matrices into
  * the instance; the msgpack zone and the file buffer are freed before create() returns.
  * The law is continuous, in its own channel units: the host maps, converts, discretizes.
  *
@@ -28,7 +28,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "lawname.h"
+#include "sarec_lawname.h"
 
 #ifndef SAREC_VERSION
 #define SAREC_VERSION "0.0.0"

@@ -1,5 +1,5 @@
 /* fz_law.c -- fuzz the `.law` reader: the lawfile plugin's create() on the input, then
- * info() and ss(), as the host does (app/law.c). */
+ * info() and ss(), as the host does (app/engine/law.c). */
 #include "fz.h"
 
 #include "../../plugins/lawfile/lawfile.c"

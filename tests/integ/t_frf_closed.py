@@ -3,7 +3,7 @@ the paper's controller performance evaluation: Ballasted S4T at M 0.95, the flut
 suppression law SarecFSS_B_m095q055_v1 (NIBAFTZ -> HTCMD) closed (`--set cmd_fdbk=closed
 --law1`), a 0.3 deg log sweep on the HT excitation HTEXC (0.5-25 Hz, 180 s), no turbulence.
 
-Relations (app/frfmimo.h): CMD_k = EXC_k - CLO_{k-1} (negative summer, law output fed back
+Relations (app/analysis/frfmimo.h): CMD_k = EXC_k - CLO_{k-1} (negative summer, law output fed back
 a sample later: checked on the record below), so with Keff = z^-1 K(z), T = H1 from EXC:
     P_o = T_o / (1 - Keff T_y),   1 + L = 1 / (1 - Keff T_y) = EXC / CMD.
 P_o is the open-loop response from the surface command HTCMD, i.e. actuator, its delay and

@@ -1,5 +1,5 @@
 /*
- * test_actuator.c -- the generic actuator (app/actuator.[ch]): frequency response of the
+ * test_actuator.c -- the generic actuator (app/engine/actuator.[ch]): frequency response of the
  * linear part against the transfer function, rate and position limits with their reset
  * and release logic, the delay, the switches, and the .act tables (the shipped ones from
  * $SAREC_BUILD/share/sarec/actuators, default build/).

@@ -1,5 +1,5 @@
 /*
- * test_law.c -- the control-law host (app/law.c) and the `.law` reader it loads
+ * test_law.c -- the control-law host (app/engine/law.c) and the `.law` reader it loads
  * ($SAREC_BUILD/lib/sarec/plugins/lawfile.so, default "build"): the S4T and typsec law
  * slots, mapping with unit and sign conversion, padding, Tustin against the closed form
  * for a diagonal A, refusals (each naming the file and the field), two laws from one

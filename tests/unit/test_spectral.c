@@ -1,5 +1,5 @@
 /*
- * test_spectral.c -- windows and the Welch core (app/spectral.c) on synthetic data:
+ * test_spectral.c -- windows and the Welch core (app/analysis/spectral.c) on synthetic data:
  * periodic window values, detrending, a sine's PSD integrating to its power (A^2/2),
  * white noise's level (sigma^2 / (fs/2) per Hz), the cross spectrum of a delayed copy
  * (|Pxy| = Pxx, phase -w*delay), segment counting and the refusals.

@@ -1,5 +1,5 @@
 /*
- * test_turb.c -- the turbulence bank (app/turb.c) and, through it, the three turbulence
+ * test_turb.c -- the turbulence bank (app/engine/turb.c) and, through it, the three turbulence
  * plugins: open/step/close, one noise sample feeds all three (checked against instances
  * of the same plugins loaded here and fed the same rng sequence), seeds repeat bit for
  * bit, bad options and arguments are refused with a message, configure keeps the state,

@@ -1,0 +1,431 @@
+/* analysis.c -- run-record reading and option helpers for the analyses (see analysis.h). */
+#include "analysis.h"
+#include "sarec_engine.h"
+#include "spectral.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include <hdf5.h>
+
+struct an_record {
+    char *path;
+    hid_t file;
+    double rate_hz; /* Hz */
+    size_t n;       /* samples per channel */
+    char **names;   /* channel names, creation order */
+    size_t nch, cap;
+};
+
+/* Collect channel names (H5Literate callback). */
+static herr_t name_cb(hid_t g, const char *name, const H5L_info_t *info, void *data)
+{
+    an_record *r = data;
+    (void)g;
+    (void)info;
+    if (r->nch == r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 64;
+        char **nn = realloc(r->names, cap * sizeof *nn);
+        if (!nn)
+            return -1;
+        r->names = nn;
+        r->cap = cap;
+    }
+    r->names[r->nch] = strdup(name);
+    if (!r->names[r->nch])
+        return -1;
+    r->nch++;
+    return 0;
+}
+
+/* List /channels in creation order when the group tracks it, else by name. */
+static int list_channels(an_record *r, char *err, size_t errlen)
+{
+    hid_t g = H5Gopen2(r->file, "/channels", H5P_DEFAULT);
+    if (g < 0)
+        return util_err(err, errlen, "%s: no /channels group", r->path);
+    H5_index_t idx = H5_INDEX_NAME;
+    hid_t pl = H5Gget_create_plist(g);
+    unsigned flags = 0;
+    if (pl >= 0 && H5Pget_link_creation_order(pl, &flags) >= 0 && (flags & H5P_CRT_ORDER_TRACKED))
+        idx = H5_INDEX_CRT_ORDER;
+    h5a_drop(pl);
+    hsize_t at = 0;
+    herr_t e = H5Literate(g, idx, H5_ITER_INC, &at, name_cb, r);
+    h5a_drop(g);
+    if (e < 0)
+        return util_err(err, errlen, "%s: cannot list /channels", r->path);
+    return 0;
+}
+
+/* Length of dataset name under file f, or -1. */
+static long long ds_length(hid_t f, const char *name)
+{
+    hid_t ds = H5Dopen2(f, name, H5P_DEFAULT), sp = ds >= 0 ? H5Dget_space(ds) : -1;
+    hsize_t d = 0;
+    long long n = sp >= 0 && H5Sget_simple_extent_ndims(sp) == 1 &&
+                          H5Sget_simple_extent_dims(sp, &d, NULL) == 1
+                      ? (long long)d
+                      : -1;
+    h5a_drop(sp);
+    h5a_drop(ds);
+    return n;
+}
+
+/* The samples of a record whose status is still "running" (being written, or its writer
+ * died): n_samples is written only at the end, so the samples present in /time and in
+ * every channel. */
+static int running_samples(const an_record *r, double *ns, char *err, size_t errlen)
+{
+    char name[1100];
+    long long n = ds_length(r->file, "/time");
+    for (size_t i = 0; i < r->nch && n >= 0; i++) {
+        snprintf(name, sizeof name, "/channels/%s", r->names[i]);
+        long long c = ds_length(r->file, name);
+        n = c < n ? c : n;
+    }
+    if (n < 0)
+        return util_err(err, errlen, "%s: running record: /time or a channel is unreadable",
+                        r->path);
+    *ns = (double)n;
+    return 0;
+}
+
+int an_open(an_record **out, const char *path, char *err, size_t errlen)
+{
+    *out = NULL;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    FILE *probe = fopen(path, "rb");
+    if (!probe)
+        return util_err(err, errlen, "%s: %s", path, strerror(errno));
+    fclose(probe);
+    an_record *r = calloc(1, sizeof *r);
+    if (!r || !(r->path = strdup(path))) {
+        free(r);
+        return util_err(err, errlen, "%s: out of memory", path);
+    }
+    r->file = -1;
+    char fmt[64], status[64];
+    double rate = 0, ns = 0;
+    if (H5Fis_hdf5(path) <= 0) {
+        util_err(err, errlen, "%s: not an HDF5 file", path);
+        goto fail;
+    }
+    r->file = h5a_open_read(path);
+    if (r->file < 0) {
+        util_err(err, errlen, "%s: cannot open as HDF5", path);
+        goto fail;
+    }
+    if (h5a_str(r->file, "/", "format", fmt, sizeof fmt) || strcmp(fmt, "sarec-record")) {
+        util_err(err, errlen, "%s: not a sarec run record (format attribute)", path);
+        goto fail;
+    }
+    if (h5a_num(r->file, "/", "rate_hz", &rate) || !(rate > 0) || !isfinite(rate)) {
+        util_err(err, errlen, "%s: attribute 'rate_hz' missing or not > 0", path);
+        goto fail;
+    }
+    if (h5a_num(r->file, "/", "n_samples", &ns) || !(ns >= 0)) {
+        util_err(err, errlen, "%s: attribute 'n_samples' missing or negative", path);
+        goto fail;
+    }
+    r->rate_hz = rate;
+    if (list_channels(r, err, errlen))
+        goto fail;
+    if (h5a_str(r->file, "/", "status", status, sizeof status) == 0 &&
+        strcmp(status, "running") == 0 && running_samples(r, &ns, err, errlen))
+        goto fail;
+    /* every sample of a channel takes 8 bytes of the (uncompressed) file: a larger count
+     * is damage, and would have the analyses allocate (and HDF5 fill) that much memory */
+    struct stat st;
+    if (stat(path, &st) != 0 || ns > (double)st.st_size / 8) {
+        util_err(err, errlen, "%s: %s (%.17g) is more than the file can hold", path,
+                 strcmp(status, "running") ? "attribute 'n_samples'" : "the samples present",
+                 ns);
+        goto fail;
+    }
+    r->n = (size_t)ns;
+    *out = r;
+    return 0;
+fail:
+    an_close(r);
+    return -1;
+}
+
+void an_close(an_record *r)
+{
+    if (!r)
+        return;
+    h5a_drop(r->file);
+    for (size_t i = 0; i < r->nch; i++)
+        free(r->names[i]);
+    free(r->names);
+    free(r->path);
+    free(r);
+}
+
+const char *an_path(const an_record *r) { return r->path; }
+double an_rate(const an_record *r) { return r->rate_hz; }
+size_t an_samples(const an_record *r) { return r->n; }
+size_t an_nchannels(const an_record *r) { return r->nch; }
+const char *an_channel_name(const an_record *r, size_t i) { return i < r->nch ? r->names[i] : NULL; }
+
+int an_has_channel(const an_record *r, const char *name)
+{
+    for (size_t i = 0; i < r->nch; i++)
+        if (!strcmp(r->names[i], name))
+            return 1;
+    return 0;
+}
+
+int an_read(const an_record *r, const char *name, double **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (!an_has_channel(r, name))
+        return util_err(err, errlen, "%s: no channel '%s'", r->path, name);
+    char dsname[1100];
+    snprintf(dsname, sizeof dsname, "/channels/%s", name);
+    hid_t ds = H5Dopen2(r->file, dsname, H5P_DEFAULT);
+    hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
+    hid_t ms = -1;
+    double *v = NULL;
+    hsize_t dims[2] = {0, 0};
+    int rc = -1;
+    if (sp < 0 || H5Sget_simple_extent_ndims(sp) != 1) {
+        util_err(err, errlen, "%s: channel '%s': not a one-dimensional dataset", r->path, name);
+        goto done;
+    }
+    H5Sget_simple_extent_dims(sp, dims, NULL);
+    if (dims[0] < r->n) {
+        util_err(err, errlen, "%s: channel '%s': %llu samples, n_samples says %zu", r->path,
+                 name, (unsigned long long)dims[0], r->n);
+        goto done;
+    }
+    v = malloc((r->n ? r->n : 1) * sizeof *v);
+    if (!v) {
+        util_err(err, errlen, "%s: channel '%s': out of memory", r->path, name);
+        goto done;
+    }
+    if (r->n) {
+        hsize_t start = 0, count = r->n;
+        ms = H5Screate_simple(1, &count, NULL);
+        if (ms < 0 || H5Sselect_hyperslab(sp, H5S_SELECT_SET, &start, NULL, &count, NULL) < 0 ||
+            H5Dread(ds, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, v) < 0) {
+            util_err(err, errlen, "%s: channel '%s': read failed", r->path, name);
+            goto done;
+        }
+    }
+    *out = v;
+    v = NULL;
+    rc = 0;
+done:
+    free(v);
+    h5a_drop(ms);
+    h5a_drop(sp);
+    h5a_drop(ds);
+    return rc;
+}
+
+void an_channel_attr(const an_record *r, const char *name, const char *attr, char *buf,
+                     size_t len)
+{
+    char obj[1100];
+    snprintf(obj, sizeof obj, "/channels/%s", name);
+    buf[0] = 0;
+    if (an_has_channel(r, name))
+        h5a_str(r->file, obj, attr, buf, len);
+}
+
+int an_config_num(const an_record *r, const char *key, double *v)
+{
+    if (H5Lexists(r->file, "/config", H5P_DEFAULT) <= 0)
+        return -1;
+    return h5a_num(r->file, "/config", key, v);
+}
+
+int an_config_str(const an_record *r, const char *key, char *buf, size_t len)
+{
+    double v;
+    buf[0] = 0;
+    if (H5Lexists(r->file, "/config", H5P_DEFAULT) <= 0)
+        return -1;
+    if (!h5a_str(r->file, "/config", key, buf, len))
+        return 0;
+    if (!h5a_num(r->file, "/config", key, &v)) {
+        snprintf(buf, len, "%.17g", v);
+        return 0;
+    }
+    return -1;
+}
+
+/* ---- options */
+
+void an_block_defaults(an_block *b)
+{
+    b->block = 2048;
+    b->overlap_frac = 0.5;
+    b->overlap_n = 0;
+    b->window = SPEC_HANN;
+    b->detrend = SPEC_DETREND_CONSTANT;
+}
+
+int an_block_option(an_block *b, int which, const char *val, char *err, size_t errlen)
+{
+    char *end = NULL;
+    switch (which) {
+    case 'b': {
+        errno = 0;
+        unsigned long long n = strtoull(val, &end, 10);
+        if (errno || end == val || *end || n < 2 || n > ((size_t)1 << 26) || val[0] == '-')
+            return util_err(err, errlen, "option '--block': '%s': want an integer 2 .. 67108864",
+                            val);
+        b->block = (size_t)n;
+        return 0;
+    }
+    case 'o':
+        if (strchr(val, '.') || !strcmp(val, "0")) {
+            double f = strtod(val, &end);
+            if (end == val || *end || !(f >= 0 && f < 1))
+                return util_err(err, errlen,
+                                "option '--overlap': '%s': want a fraction 0 <= f < 1 or samples",
+                                val);
+            b->overlap_frac = f;
+        } else {
+            errno = 0;
+            unsigned long long n = strtoull(val, &end, 10);
+            if (errno || end == val || *end || val[0] == '-')
+                return util_err(err, errlen,
+                                "option '--overlap': '%s': want a fraction 0 <= f < 1 or samples",
+                                val);
+            b->overlap_frac = -1;
+            b->overlap_n = (size_t)n;
+        }
+        return 0;
+    case 'w':
+        if (spec_window_parse(val, &b->window))
+            return util_err(err, errlen,
+                            "option '--window': '%s': want hann, hamming, blackman or boxcar", val);
+        return 0;
+    case 'd':
+        if (spec_detrend_parse(val, &b->detrend))
+            return util_err(err, errlen,
+                            "option '--detrend': '%s': want constant, linear or none", val);
+        return 0;
+    default: return util_err(err, errlen, "unknown block option");
+    }
+}
+
+int an_block_noverlap(const an_block *b, size_t *noverlap, char *err, size_t errlen)
+{
+    size_t n = b->overlap_frac >= 0 ? (size_t)floor(b->overlap_frac * (double)b->block)
+                                    : b->overlap_n;
+    if (n >= b->block)
+        return util_err(err, errlen, "option '--overlap': %zu samples: not less than the block (%zu)",
+                        n, b->block);
+    *noverlap = n;
+    return 0;
+}
+
+void an_block_usage(FILE *f)
+{
+    fprintf(f,
+            "  --block N             samples per Welch segment (default 2048)\n"
+            "  --overlap F|N         overlap: a fraction 0 <= F < 1 (written with a '.', or 0)\n"
+            "                        or N samples (default 0.5)\n"
+            "  --window W            hann (default), hamming, blackman or boxcar (periodic)\n"
+            "  --detrend D           per segment: constant (default), linear or none\n");
+}
+
+int an_names_add(char ***names, size_t *n, const char *val, char *err, size_t errlen)
+{
+    const char *p = val;
+    while (1) {
+        size_t len = strcspn(p, ",");
+        if (len == 0)
+            return util_err(err, errlen, "empty channel name in '%s'", val);
+        char **nn = realloc(*names, (*n + 1) * sizeof *nn);
+        if (!nn)
+            return util_err(err, errlen, "out of memory");
+        *names = nn;
+        if (!(nn[*n] = strndup(p, len)))
+            return util_err(err, errlen, "out of memory");
+        (*n)++;
+        if (!p[len])
+            return 0;
+        p += len + 1;
+    }
+}
+
+void an_names_free(char **names, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        free(names[i]);
+    free(names);
+}
+
+/* v with 17 significant digits as d.dddddddddddddddde[+-]XX (trailing zeros dropped) into
+ * out[32], without printf's multi-precision path (a 64-bit-mantissa scaling: the digits
+ * are v's to within about 1e-17 relative, not always the shortest round trip). */
+enum { P10_OFF = 345, P10_N = 2 * 345 + 1 }; /* 10^-345 .. 10^345 */
+static void fmt17(char *out, double v)
+{
+    if (v == 0 || !isfinite(v)) {
+        snprintf(out, 32, "%.17g", v);
+        return;
+    }
+    static long double pow10[P10_N]; /* pow10[i] = 10^(i - P10_OFF), filled on first use */
+    if (pow10[P10_OFF] == 0)
+        for (int i = 0; i < P10_N; i++)
+            pow10[i] = powl(10.0L, (long double)(i - P10_OFF));
+    long double a = fabsl((long double)v);
+    int e = (int)floor(log10(fabs(v)));
+    unsigned long long q = (unsigned long long)llroundl(a * pow10[16 - e + P10_OFF]);
+    if (q >= 100000000000000000ULL) { /* rounding or log10 put it one decade up */
+        e++;
+        q = (unsigned long long)llroundl(a * pow10[16 - e + P10_OFF]);
+    } else if (q < 10000000000000000ULL) {
+        e--;
+        q = (unsigned long long)llroundl(a * pow10[16 - e + P10_OFF]);
+    }
+    char dig[24];
+    for (int i = 16; i >= 0; i--) {
+        dig[i] = (char)('0' + q % 10);
+        q /= 10;
+    }
+    int nd = 17;
+    while (nd > 1 && dig[nd - 1] == '0')
+        nd--;
+    char *o = out;
+    if (v < 0)
+        *o++ = '-';
+    *o++ = dig[0];
+    if (nd > 1) {
+        *o++ = '.';
+        memcpy(o, dig + 1, (size_t)nd - 1);
+        o += nd - 1;
+    }
+    if (e != 0) {
+        int ae = e < 0 ? -e : e;
+        *o++ = 'e';
+        *o++ = e < 0 ? '-' : '+';
+        if (ae >= 100)
+            *o++ = (char)('0' + ae / 100);
+        *o++ = (char)('0' + ae / 10 % 10);
+        *o++ = (char)('0' + ae % 10);
+    }
+    *o = 0;
+}
+
+void an_put_num(FILE *f, double v, int csv)
+{
+    char b[40];
+    if (csv) {
+        fmt17(b, v);
+        fputs(b, f);
+    } else {
+        fprintf(f, "%13.6g", v);
+    }
+}

@@ -1,0 +1,23 @@
+/*
+ * sarec_analysis.h -- the analysis room's public face: what the command line and the
+ * terminal interface may use (ARCHITECTURE.md).  The analyses read records and plant
+ * sets and never run the engine's step loop; each header documents its own rules.
+ *
+ *   analysis.h   a record opened for analysis: channels, configuration, events
+ *   spectral.h   Welch PSD and cross-spectra (FFTW)
+ *   frfmimo.h    multi-input FRF, multiple coherence, open loop from closed-loop data
+ *   stability.h  open-loop flutter and divergence, tracked root loci
+ *   clstab.h     closed-loop eigenvalues, margins and the return difference
+ *   plot.h       figures through PLplot (PNG, SVG, PDF)
+ */
+#ifndef SAREC_ANALYSIS_PUBLIC_H
+#define SAREC_ANALYSIS_PUBLIC_H
+
+#include "analysis.h"
+#include "clstab.h"
+#include "frfmimo.h"
+#include "plot.h"
+#include "spectral.h"
+#include "stability.h"
+
+#endif

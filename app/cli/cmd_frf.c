@@ -1,0 +1,831 @@
+/* cmd_frf.c -- `sarec frf RUN.h5... --input NAME --output NAME...`: frequency response
+ * estimates H1 = Pxy/Pxx and H2 = Pyy/Pyx with the coherence |Pxy|^2/(Pxx Pyy) from
+ * Welch-averaged spectra, optionally beside the exact response of the plant set. */
+#include <complex.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lapacke.h>
+
+#include "cmd.h"
+#include "sarec_analysis.h"
+#include "sarec_engine.h"
+
+static void frf_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: sarec frf RUN.h5... --input NAME[,NAME]... --output NAME[,NAME]... [options]\n"
+            "\n"
+            "Frequency response from input to each output, from Welch-averaged spectra as\n"
+            "scipy.signal.csd/welch compute them (several records: the spectra are averaged\n"
+            "over the records, each weighted equally).  Columns per output OUT:\n"
+            "  OUT_h1_db, OUT_h1_deg   H1 = Pxy/Pxx, 20 log10 |H| and phase in (-180, 180]\n"
+            "  OUT_h2_db, OUT_h2_deg   H2 = Pyy/Pyx\n"
+            "  OUT_coh                 coherence |Pxy|^2 / (Pxx Pyy)\n"
+            "  OUT_an_db, OUT_an_deg   with --analytic: the plant set's exact response\n"
+            "Units of |H|: output units per input unit (see the header of the text table).\n"
+            "  --input NAME[,NAME]   the input channel (e.g. a surface position HTPOS); several\n"
+            "                        (comma-separated or repeated): the multi-input H1\n"
+            "                        H = Gyx Gxx^-1 per line, for inputs that are not fully\n"
+            "                        correlated (e.g. orthogonal multisines, --excite\n"
+            "                        multisine:HT+FLAP:...); columns per output OUT and input\n"
+            "                        IN: OUT_IN_h1_db, OUT_IN_h1_deg (OUT_IN_an_db/_deg with\n"
+            "                        --analytic), then OUT_mcoh, the multiple coherence\n"
+            "                        (Gyx Gxx^-1 Gxy)/Gyy; no H2; no --plot\n"
+            "  --output NAME         output channel(s), repeatable or comma-separated\n");
+    an_block_usage(f);
+    fprintf(f,
+            "  --analytic            add H(jw) = C (jwI - A)^-1 (B_pos + jw B_rat - w^2 B_acc)\n"
+            "                        + D... of the record's plant set at its Mach and q (open\n"
+            "                        loop; --input must be a surface's POS channel)\n"
+            "  --open-loop-from LAW  the record is closed loop (cmd_fdbk=closed) with LAW, a\n"
+            "                        law commanding only the input's surface; --input is its\n"
+            "                        EXC channel (e.g. HTEXC).  Adds per output OUT the\n"
+            "                        open-loop response from the surface command <S>CMD,\n"
+            "                        OUT_ol_db, OUT_ol_deg = T / (1 - Keff T_y) (T, T_y: H1\n"
+            "                        from EXC to OUT and to the law's sensors; Keff = z^-1 K(z),\n"
+            "                        the law Tustin-discrete at the record's rate and fed back\n"
+            "                        a sample later, for CMD = EXC - CLO), and the return\n"
+            "                        difference |1 + L| in dB, L the loop broken at the\n"
+            "                        command: rd_db = EXC/CMD from the time histories,\n"
+            "                        rd_law_db = 1 / (1 - Keff T_y) from the law\n"
+            "  --csv                 print the table as CSV with a header row\n"
+            "  --plot FILE           also plot it: Bode magnitude, phase and coherence\n"
+            "                        (FILE .png, .svg or .pdf)\n");
+}
+
+typedef struct frf_job {
+    const char *in;        /* the first input (the only one for SISO) */
+    char **ins;            /* nin inputs */
+    size_t nin;
+    char **out;
+    size_t nout;
+    an_record **rec;
+    size_t nrec;
+    size_t nfreq;
+    double *freq;          /* nfreq, Hz */
+    double *pxx;           /* nfreq */
+    double *pyy;           /* nout x nfreq */
+    double *pxy;           /* nout x 2 nfreq, (re, im) */
+    double complex *an;    /* nout x nfreq, analytic response, or NULL */
+    char in_units[64];
+    /* several inputs (nin > 1): the MIMO H1 (frfmimo.h layouts) */
+    double complex *gxx;   /* nfreq x nin x nin */
+    double complex *gxy;   /* nfreq x nin x nout */
+    double *gyy;           /* nfreq x nout */
+    double complex *hm;    /* nfreq x nout x nin */
+    double *mcoh;          /* nfreq x nout */
+    double complex *anm;   /* nin x nout x nfreq, analytic, or NULL */
+    /* --open-loop-from LAW: out[nshow..] are the law's sensors, then the input surface's
+     * CMD channel (for the estimates, not printed) */
+    size_t nshow;          /* outputs the user named */
+    double complex *ol;    /* nshow x nfreq: open loop from CMD, T / (1 - Keff T_y) */
+    double complex *rd;    /* nfreq: 1 + L = EXC/CMD from the time histories */
+    double complex *rdl;   /* nfreq: 1 + L = 1 / (1 - Keff T_y) from the law */
+} frf_job;
+
+/* Open the records; check rates and channels. */
+static int open_records(frf_job *j, char **paths, size_t np, char *err, size_t errlen)
+{
+    j->rec = calloc(np, sizeof *j->rec);
+    if (!j->rec)
+        return util_err(err, errlen, "out of memory");
+    for (size_t i = 0; i < np; i++) {
+        if (an_open(&j->rec[i], paths[i], err, errlen))
+            return -1;
+        j->nrec++;
+        if (i > 0 && an_rate(j->rec[i]) != an_rate(j->rec[0]))
+            return util_err(err, errlen, "%s: rate %g Hz differs from %s's %g Hz", paths[i],
+                            an_rate(j->rec[i]), paths[0], an_rate(j->rec[0]));
+        for (size_t c = 0; c < j->nin; c++)
+            if (!an_has_channel(j->rec[i], j->ins[c]))
+                return util_err(err, errlen, "%s: no channel '%s'", paths[i], j->ins[c]);
+        for (size_t c = 0; c < j->nout; c++)
+            if (!an_has_channel(j->rec[i], j->out[c]))
+                return util_err(err, errlen, "%s: no channel '%s'", paths[i], j->out[c]);
+    }
+    an_channel_attr(j->rec[0], j->in, "units", j->in_units, sizeof j->in_units);
+    return 0;
+}
+
+/* Welch spectra of every record, averaged over the records. */
+static int compute(frf_job *j, const an_block *b, char *err, size_t errlen)
+{
+    size_t nov;
+    spec_welch *w = NULL;
+    if (an_block_noverlap(b, &nov, err, errlen) ||
+        spec_welch_create(&w, b->block, nov, b->window, b->detrend, an_rate(j->rec[0]), err,
+                          errlen))
+        return -1;
+    size_t nf = j->nfreq = spec_welch_nfreq(w);
+    int rc = -1;
+    double *x = NULL, *y = NULL;
+    double *tx = malloc(nf * sizeof *tx), *ty = malloc(nf * sizeof *ty);
+    double *txy = malloc(2 * nf * sizeof *txy);
+    j->freq = malloc(nf * sizeof *j->freq);
+    j->pxx = calloc(nf, sizeof *j->pxx);
+    j->pyy = calloc(j->nout * nf, sizeof *j->pyy);
+    j->pxy = calloc(j->nout * 2 * nf, sizeof *j->pxy);
+    if (!tx || !ty || !txy || !j->freq || !j->pxx || !j->pyy || !j->pxy) {
+        util_err(err, errlen, "out of memory");
+        goto done;
+    }
+    for (size_t k = 0; k < nf; k++)
+        j->freq[k] = spec_welch_freq(w, k);
+    double g = 1.0 / (double)j->nrec;
+    for (size_t i = 0; i < j->nrec; i++) {
+        size_t n = an_samples(j->rec[i]);
+        if (spec_welch_nseg(w, n) == 0) {
+            util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu",
+                     an_path(j->rec[i]), n, b->block);
+            goto done;
+        }
+        if (an_read(j->rec[i], j->in, &x, err, errlen))
+            goto done;
+        for (size_t c = 0; c < j->nout; c++) {
+            if (an_read(j->rec[i], j->out[c], &y, err, errlen))
+                goto done;
+            if (spec_welch_csd(w, x, y, n, c == 0 ? tx : NULL, ty, txy, err, errlen)) {
+                util_err_prefix(err, errlen, an_path(j->rec[i]));
+                goto done;
+            }
+            free(y);
+            y = NULL;
+            for (size_t k = 0; k < nf; k++) {
+                if (c == 0)
+                    j->pxx[k] += g * tx[k];
+                j->pyy[c * nf + k] += g * ty[k];
+                j->pxy[c * 2 * nf + 2 * k] += g * txy[2 * k];
+                j->pxy[c * 2 * nf + 2 * k + 1] += g * txy[2 * k + 1];
+            }
+        }
+        free(x);
+        x = NULL;
+    }
+    rc = 0;
+done:
+    free(x);
+    free(y);
+    free(tx);
+    free(ty);
+    free(txy);
+    spec_welch_destroy(w);
+    return rc;
+}
+
+/* Several inputs: the Welch cross-spectral matrices Gxx, Gxy and Gyy averaged over the
+ * records, then the MIMO H1 and the multiple coherence (frfmimo.h). */
+static int compute_mimo(frf_job *j, const an_block *b, char *err, size_t errlen)
+{
+    size_t nov;
+    spec_welch *w = NULL;
+    if (an_block_noverlap(b, &nov, err, errlen) ||
+        spec_welch_create(&w, b->block, nov, b->window, b->detrend, an_rate(j->rec[0]), err,
+                          errlen))
+        return -1;
+    size_t nf = j->nfreq = spec_welch_nfreq(w), m = j->nin, p = j->nout;
+    int rc = -1;
+    double **x = calloc(m, sizeof *x), *y = NULL;
+    double *tx = malloc(nf * sizeof *tx), *ty = malloc(nf * sizeof *ty);
+    double *txy = malloc(2 * nf * sizeof *txy);
+    j->freq = malloc(nf * sizeof *j->freq);
+    j->gxx = calloc(nf * m * m, sizeof *j->gxx);
+    j->gxy = calloc(nf * m * p, sizeof *j->gxy);
+    j->gyy = calloc(nf * p, sizeof *j->gyy);
+    j->hm = malloc(nf * p * m * sizeof *j->hm);
+    j->mcoh = malloc(nf * p * sizeof *j->mcoh);
+    if (!x || !tx || !ty || !txy || !j->freq || !j->gxx || !j->gxy || !j->gyy || !j->hm ||
+        !j->mcoh) {
+        util_err(err, errlen, "out of memory");
+        goto done;
+    }
+    for (size_t k = 0; k < nf; k++)
+        j->freq[k] = spec_welch_freq(w, k);
+    double g = 1.0 / (double)j->nrec;
+    for (size_t r = 0; r < j->nrec; r++) {
+        size_t n = an_samples(j->rec[r]);
+        if (spec_welch_nseg(w, n) == 0) {
+            util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu",
+                     an_path(j->rec[r]), n, b->block);
+            goto done;
+        }
+        for (size_t i = 0; i < m; i++)
+            if (an_read(j->rec[r], j->ins[i], &x[i], err, errlen))
+                goto done;
+        for (size_t i = 0; i < m; i++)
+            for (size_t l = i; l < m; l++) {
+                if (spec_welch_csd(w, x[i], x[l], n, tx, ty, txy, err, errlen)) {
+                    util_err_prefix(err, errlen, an_path(j->rec[r]));
+                    goto done;
+                }
+                for (size_t k = 0; k < nf; k++) {
+                    double complex v = txy[2 * k] + I * txy[2 * k + 1];
+                    if (l == i) {
+                        j->gxx[(k * m + i) * m + i] += g * tx[k];
+                    } else {
+                        j->gxx[(k * m + i) * m + l] += g * v;
+                        j->gxx[(k * m + l) * m + i] += g * conj(v);
+                    }
+                }
+            }
+        for (size_t c = 0; c < p; c++) {
+            if (an_read(j->rec[r], j->out[c], &y, err, errlen))
+                goto done;
+            for (size_t i = 0; i < m; i++) {
+                if (spec_welch_csd(w, x[i], y, n, NULL, ty, txy, err, errlen)) {
+                    util_err_prefix(err, errlen, an_path(j->rec[r]));
+                    goto done;
+                }
+                for (size_t k = 0; k < nf; k++) {
+                    j->gxy[(k * m + i) * p + c] += g * (txy[2 * k] + I * txy[2 * k + 1]);
+                    if (i == 0)
+                        j->gyy[k * p + c] += g * ty[k];
+                }
+            }
+            free(y);
+            y = NULL;
+        }
+        for (size_t i = 0; i < m; i++) {
+            free(x[i]);
+            x[i] = NULL;
+        }
+    }
+    rc = frfmimo_h1(m, p, nf, j->gxx, j->gxy, j->gyy, j->hm, j->mcoh, err, errlen);
+done:
+    if (x)
+        for (size_t i = 0; i < m; i++)
+            free(x[i]);
+    free(x);
+    free(y);
+    free(tx);
+    free(ty);
+    free(txy);
+    spec_welch_destroy(w);
+    return rc;
+}
+
+/* Index of the plant input (standard name) called name, or -1. */
+static int input_index(const ps_set *s, const char *name)
+{
+    for (size_t i = 0; i < s->m; i++)
+        if (!strcmp(s->in_std[i]->name, name))
+            return (int)i;
+    return -1;
+}
+
+/* Index of the plant output called name, or -1. */
+static int output_index(const ps_set *s, const char *name)
+{
+    for (size_t i = 0; i < s->p; i++)
+        if (!strcmp(s->out_std[i]->name, name))
+            return (int)i;
+    return -1;
+}
+
+/* The exact open-loop response of the record's plant set at every frequency line:
+ * H(jw) = C (jwI - A)^-1 b(w) + d(w), b = B_pos + jw B_rat - w^2 B_acc (same for d). */
+static int analytic(frf_job *j, const char *in, double complex **dest, char *err,
+                    size_t errlen)
+{
+    const an_record *r = j->rec[0];
+    char src[1024], opt[1024] = "";
+    double mach, q;
+    size_t len = strlen(in);
+    if (len < 4 || strcmp(in + len - 3, "POS"))
+        return util_err(err, errlen, "--analytic: input '%s' is not a surface position (NAME ending in POS)",
+                        in);
+    if (an_config_str(r, "plant_source", src, sizeof src) || !src[0] ||
+        an_config_num(r, "mach", &mach) || an_config_num(r, "q_psf", &q))
+        return util_err(err, errlen, "%s: --analytic: /config lacks plant_source, mach or q_psf",
+                        an_path(r));
+    an_config_str(r, "plant_options", opt, sizeof opt);
+    ps_set s;
+    ps_model md = {0};
+    if (ps_open(&s, src, opt, err, errlen)) {
+        util_err_prefix(err, errlen, an_path(r));
+        return -1;
+    }
+    int rc = -1;
+    size_t n = s.n;
+    lapack_complex_double *M = NULL, *v = NULL;
+    lapack_int *ipiv = NULL;
+    char nm[64];
+    int iu[3];
+    const char *suf[3] = {"POS", "RAT", "ACC"};
+    for (int d = 0; d < 3; d++) {
+        snprintf(nm, sizeof nm, "%.*s%s", (int)(len - 3), in, suf[d]);
+        iu[d] = input_index(&s, nm);
+    }
+    if (iu[0] < 0) {
+        util_err(err, errlen, "%s: --analytic: plant set has no input '%s'", src, in);
+        goto done;
+    }
+    int *io = calloc(j->nout, sizeof *io);
+    if (!io) {
+        util_err(err, errlen, "out of memory");
+        goto done;
+    }
+    for (size_t c = 0; c < j->nout; c++)
+        if ((io[c] = output_index(&s, j->out[c])) < 0) {
+            util_err(err, errlen, "%s: --analytic: plant set has no output '%s'", src, j->out[c]);
+            free(io);
+            goto done;
+        }
+    double complex *an = *dest = malloc(j->nout * j->nfreq * sizeof *an);
+    M = malloc((n * n + 1) * sizeof *M);
+    v = malloc((n + 1) * sizeof *v);
+    ipiv = malloc((n + 1) * sizeof *ipiv);
+    if (!an || !M || !v || !ipiv || ps_model_alloc(&md, &s, err, errlen) ||
+        ps_model_at(&s, mach, q, &md, err, errlen)) {
+        if (!an || !M || !v || !ipiv)
+            util_err(err, errlen, "out of memory");
+        free(io);
+        goto done;
+    }
+    size_t m = md.m;
+    for (size_t k = 0; k < j->nfreq; k++) {
+        double w = 2.0 * M_PI * j->freq[k]; /* rad/s */
+        double complex sc = I * w, cf[3] = {1.0, I * w, -w * w};
+        for (size_t a = 0; a < n; a++) {
+            v[a] = 0;
+            for (int d = 0; d < 3; d++)
+                if (iu[d] >= 0)
+                    v[a] += cf[d] * md.B[a * m + (size_t)iu[d]];
+            for (size_t bcol = 0; bcol < n; bcol++)
+                M[a * n + bcol] = (a == bcol ? sc : 0) - md.A[a * n + bcol];
+        }
+        lapack_int info = n ? LAPACKE_zgesv(LAPACK_ROW_MAJOR, (lapack_int)n, 1, M, (lapack_int)n,
+                                            ipiv, v, 1)
+                            : 0;
+        for (size_t c = 0; c < j->nout; c++) {
+            double complex h = 0;
+            if (info == 0) {
+                for (size_t a = 0; a < n; a++)
+                    h += md.C[(size_t)io[c] * n + a] * v[a];
+                for (int d = 0; d < 3; d++)
+                    if (iu[d] >= 0)
+                        h += cf[d] * md.D[(size_t)io[c] * m + (size_t)iu[d]];
+            } else {
+                h = NAN; /* a pole exactly on the line */
+            }
+            an[c * j->nfreq + k] = h;
+        }
+    }
+    free(io);
+    rc = 0;
+done:
+    free(M);
+    free(v);
+    free(ipiv);
+    ps_model_free(&md);
+    ps_close(&s);
+    return rc;
+}
+
+/* --open-loop-from: the law, Keff, the open-loop responses and return differences (the
+ * relations in frfmimo.h).  Called after open_records with the user's outputs; appends the
+ * law's sensors and <S>CMD to the outputs. */
+static int open_loop_prepare(frf_job *j, const char *path, law_set *l, std_table *t,
+                             law_std *ls, int *ctl, int *sens, char *err, size_t errlen)
+{
+    size_t len = strlen(j->in);
+    if (j->nin != 1 || len < 4 || strcmp(j->in + len - 3, "EXC"))
+        return util_err(err, errlen,
+                        "--open-loop-from: --input must be one surface's EXC channel (e.g. HTEXC)");
+    if (law_open_with_std(l, path, NULL, t, ls, 1.0 / an_rate(j->rec[0]), err, errlen))
+        return -1;
+    char cmd[64];
+    snprintf(cmd, sizeof cmd, "%.*sCMD", (int)(len - 3), j->in);
+    *ctl = -1;
+    for (size_t i = 0; i < l->nu; i++) {
+        const char *nm = ls->ctl[l->control_slot[i]]->name;
+        if (strcmp(nm, cmd))
+            return util_err(err, errlen,
+                            "%s: the law commands %s; --open-loop-from takes a law commanding only %s",
+                            path, nm, cmd);
+        *ctl = l->control_slot[i];
+    }
+    if (*ctl < 0)
+        return util_err(err, errlen, "%s: the law does not command %s", path, cmd);
+    j->nshow = j->nout;
+    for (size_t i = 0; i < l->ny; i++) {
+        sens[i] = l->sensor_slot[i];
+        if (an_names_add(&j->out, &j->nout, ls->sens[sens[i]]->name, err, errlen))
+            return -1;
+    }
+    if (an_names_add(&j->out, &j->nout, cmd, err, errlen))
+        return -1;
+    for (size_t r = 0; r < j->nrec; r++)
+        for (size_t c = j->nshow; c < j->nout; c++)
+            if (!an_has_channel(j->rec[r], j->out[c]))
+                return util_err(err, errlen, "%s: no channel '%s' (--open-loop-from %s)",
+                                an_path(j->rec[r]), j->out[c], path);
+    if (an_config_str(j->rec[0], "flag_cmd_fdbk", cmd, sizeof cmd) == 0 && strcmp(cmd, "closed"))
+        fprintf(stderr, "sarec frf: warning: %s: recorded with cmd_fdbk=%s\n",
+                an_path(j->rec[0]), cmd);
+    return 0;
+}
+
+static int open_loop(frf_job *j, const law_set *l, int ctl, const int *sens, char *err,
+                     size_t errlen)
+{
+    size_t nf = j->nfreq, ny = l->ny;
+    double complex *keff = malloc((ny * nf + 1) * sizeof *keff);
+    j->ol = malloc((j->nshow * nf + 1) * sizeof *j->ol);
+    j->rd = malloc(nf * sizeof *j->rd);
+    j->rdl = malloc(nf * sizeof *j->rdl);
+    if (!keff || !j->ol || !j->rd || !j->rdl) {
+        free(keff);
+        return util_err(err, errlen, "out of memory");
+    }
+    if (frfmimo_law_keff(l->n, l->Ad, LAW_STATES, l->Bd, LAW_SENSORS, l->Cd, LAW_STATES, l->Dd,
+                         LAW_SENSORS, (size_t)ctl, sens, ny, l->h, nf, j->freq, keff, err,
+                         errlen)) {
+        free(keff);
+        return -1;
+    }
+    for (size_t k = 0; k < nf; k++) {
+        double complex sl = 1.0; /* S = 1 - Keff T_y */
+        for (size_t s = 0; s < ny; s++) {
+            size_t c = j->nshow + s;
+            double complex ty = (j->pxy[c * 2 * nf + 2 * k] + I * j->pxy[c * 2 * nf + 2 * k + 1]) /
+                                j->pxx[k];
+            sl -= keff[s * nf + k] * ty;
+        }
+        size_t cc = j->nout - 1; /* <S>CMD */
+        double complex sm = (j->pxy[cc * 2 * nf + 2 * k] + I * j->pxy[cc * 2 * nf + 2 * k + 1]) /
+                            j->pxx[k];
+        for (size_t c = 0; c < j->nshow; c++) {
+            double complex t = (j->pxy[c * 2 * nf + 2 * k] + I * j->pxy[c * 2 * nf + 2 * k + 1]) /
+                               j->pxx[k];
+            j->ol[c * nf + k] = t / sl;
+        }
+        j->rd[k] = 1.0 / sm;
+        j->rdl[k] = 1.0 / sl;
+    }
+    free(keff);
+    return 0;
+}
+
+/* The estimates of output c at line k. */
+static void estimates(const frf_job *j, size_t c, size_t k, double complex *h1,
+                      double complex *h2, double *coh)
+{
+    size_t nf = j->nfreq;
+    double gxx = j->pxx[k], gyy = j->pyy[c * nf + k];
+    double complex gxy = j->pxy[c * 2 * nf + 2 * k] + I * j->pxy[c * 2 * nf + 2 * k + 1];
+    *h1 = gxy / gxx;
+    *h2 = gyy / conj(gxy);
+    *coh = (creal(gxy) * creal(gxy) + cimag(gxy) * cimag(gxy)) / (gxx * gyy);
+}
+
+static double db(double complex h) { return 20.0 * log10(cabs(h)); }
+static double deg(double complex h) { return carg(h) * 180.0 / M_PI; }
+
+static void put(double v, int csv)
+{
+    fputc(csv ? ',' : ' ', stdout);
+    an_put_num(stdout, v, csv);
+}
+
+static void head(const char *name, const char *what, int csv)
+{
+    char h[300];
+    snprintf(h, sizeof h, "%s_%s", name, what);
+    if (csv)
+        printf(",%s", h);
+    else
+        printf(" %13s", h);
+}
+
+static void print_table(const frf_job *j, int csv)
+{
+    static char buf[1 << 16];
+    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+    if (!csv) {
+        printf("# frequency response from %s [%s]:", j->in, j->in_units[0] ? j->in_units : "?");
+        for (size_t c = 0; c < j->nout; c++) {
+            char u[64];
+            an_channel_attr(j->rec[0], j->out[c], "units", u, sizeof u);
+            printf("%s %s [%s/%s]", c ? "," : "", j->out[c], u[0] ? u : "?",
+                   j->in_units[0] ? j->in_units : "?");
+        }
+        printf("; magnitude dB, phase deg\n");
+    }
+    printf(csv ? "freq_hz" : "%13s", "freq_hz");
+    for (size_t c = 0; c < j->nout; c++) {
+        static const char *const cols[] = {"h1_db", "h1_deg", "h2_db", "h2_deg", "coh"};
+        for (int i = 0; i < 5; i++)
+            head(j->out[c], cols[i], csv);
+        if (j->an) {
+            head(j->out[c], "an_db", csv);
+            head(j->out[c], "an_deg", csv);
+        }
+        if (j->ol) {
+            head(j->out[c], "ol_db", csv);
+            head(j->out[c], "ol_deg", csv);
+        }
+    }
+    if (j->ol) {
+        printf(csv ? ",rd_db,rd_law_db" : " %13s %13s", "rd_db", "rd_law_db");
+    }
+    printf("\n");
+    for (size_t k = 0; k < j->nfreq; k++) {
+        an_put_num(stdout, j->freq[k], csv);
+        for (size_t c = 0; c < j->nout; c++) {
+            double complex h1, h2;
+            double coh;
+            estimates(j, c, k, &h1, &h2, &coh);
+            put(db(h1), csv);
+            put(deg(h1), csv);
+            put(db(h2), csv);
+            put(deg(h2), csv);
+            put(coh, csv);
+            if (j->an) {
+                put(db(j->an[c * j->nfreq + k]), csv);
+                put(deg(j->an[c * j->nfreq + k]), csv);
+            }
+            if (j->ol) {
+                put(db(j->ol[c * j->nfreq + k]), csv);
+                put(deg(j->ol[c * j->nfreq + k]), csv);
+            }
+        }
+        if (j->ol) {
+            put(db(j->rd[k]), csv);
+            put(db(j->rdl[k]), csv);
+        }
+        fputc('\n', stdout);
+    }
+    fflush(stdout);
+}
+
+/* Several inputs: per output OUT and input IN the MIMO H1 element (dB, deg) and, with
+ * --analytic, the exact one; then OUT_mcoh, the multiple coherence. */
+static void print_table_mimo(const frf_job *j, int csv)
+{
+    static char buf[1 << 16];
+    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+    size_t m = j->nin, p = j->nout, nf = j->nfreq;
+    if (!csv) {
+        printf("# frequency response matrix (MIMO H1 = Gyx Gxx^-1) from");
+        for (size_t i = 0; i < m; i++) {
+            char u[64];
+            an_channel_attr(j->rec[0], j->ins[i], "units", u, sizeof u);
+            printf("%s %s [%s]", i ? "," : "", j->ins[i], u[0] ? u : "?");
+        }
+        printf(" to");
+        for (size_t c = 0; c < p; c++) {
+            char u[64];
+            an_channel_attr(j->rec[0], j->out[c], "units", u, sizeof u);
+            printf("%s %s [%s]", c ? "," : "", j->out[c], u[0] ? u : "?");
+        }
+        printf("; magnitude dB, phase deg\n");
+    }
+    printf(csv ? "freq_hz" : "%13s", "freq_hz");
+    for (size_t c = 0; c < p; c++) {
+        for (size_t i = 0; i < m; i++) {
+            char nm[200];
+            snprintf(nm, sizeof nm, "%s_%s", j->out[c], j->ins[i]);
+            head(nm, "h1_db", csv);
+            head(nm, "h1_deg", csv);
+            if (j->anm) {
+                head(nm, "an_db", csv);
+                head(nm, "an_deg", csv);
+            }
+        }
+        head(j->out[c], "mcoh", csv);
+    }
+    printf("\n");
+    for (size_t k = 0; k < nf; k++) {
+        an_put_num(stdout, j->freq[k], csv);
+        for (size_t c = 0; c < p; c++) {
+            for (size_t i = 0; i < m; i++) {
+                double complex h = j->hm[(k * p + c) * m + i];
+                put(db(h), csv);
+                put(deg(h), csv);
+                if (j->anm) {
+                    double complex a = j->anm[(i * p + c) * nf + k];
+                    put(db(a), csv);
+                    put(deg(a), csv);
+                }
+            }
+            put(j->mcoh[k * p + c], csv);
+        }
+        fputc('\n', stdout);
+    }
+    fflush(stdout);
+}
+
+/* Bode plot: magnitude (dB), phase (deg), coherence; H1 solid, analytic dashed. */
+static int plot(const frf_job *j, const char *path, char *err, size_t errlen)
+{
+    size_t nf = j->nfreq - 1, per = j->an ? 2 : 1, ns = j->nout * per;
+    double *v = malloc(j->nout * 5 * nf * sizeof *v);
+    plot_series *s = calloc(3 * ns, sizeof *s);
+    char (*lab)[200] = calloc(ns, sizeof *lab);
+    int rc = -1;
+    if (!v || !s || !lab) {
+        util_err(err, errlen, "out of memory");
+        goto done;
+    }
+    for (size_t c = 0; c < j->nout; c++) {
+        double *mag = v + (c * 5) * nf, *ph = mag + nf, *co = ph + nf, *amag = co + nf,
+               *aph = amag + nf;
+        for (size_t k = 0; k < nf; k++) {
+            double complex h1, h2;
+            estimates(j, c, k + 1, &h1, &h2, &co[k]);
+            mag[k] = db(h1);
+            ph[k] = deg(h1);
+            if (j->an) {
+                amag[k] = db(j->an[c * j->nfreq + k + 1]);
+                aph[k] = deg(j->an[c * j->nfreq + k + 1]);
+            }
+        }
+        char u[64];
+        an_channel_attr(j->rec[0], j->out[c], "units", u, sizeof u);
+        snprintf(lab[c * per], sizeof lab[0], "%s/%s H1 [%s/%s]", j->out[c], j->in, u,
+                 j->in_units);
+        const double *ys[3] = {mag, ph, co};
+        const double *as[2] = {amag, aph};
+        for (int pnl = 0; pnl < 3; pnl++) {
+            plot_series *q = &s[pnl * ns + c * per];
+            *q = (plot_series){lab[c * per], j->freq + 1, ys[pnl], nf, 0, (int)c};
+            if (j->an && pnl < 2) {
+                snprintf(lab[c * per + 1], sizeof lab[0], "%s/%s analytic", j->out[c], j->in);
+                q[1] = (plot_series){lab[c * per + 1], j->freq + 1, as[pnl], nf, 1, (int)c};
+            }
+        }
+    }
+    char title[300];
+    snprintf(title, sizeof title, "Frequency response from %s (H1, Welch)", j->in);
+    /* the coherence panel has one series per output; the analytic slots stay empty */
+    size_t ncoh = 0;
+    for (size_t c = 0; c < j->nout; c++)
+        s[2 * ns + ncoh++] = s[2 * ns + c * per];
+    plot_panel pn[3] = {
+        {title, "Frequency (Hz)", "Magnitude (dB)", 1, 0, 0, 0, 0, s, ns},
+        {NULL, "Frequency (Hz)", "Phase (deg)", 1, 0, 1, -180, 180, s + ns, ns},
+        {NULL, "Frequency (Hz)", "Coherence", 1, 0, 1, 0, 1.05, s + 2 * ns, ncoh},
+    };
+    rc = plot_write(path, pn, 3, err, errlen);
+done:
+    free(v);
+    free(s);
+    free(lab);
+    return rc;
+}
+
+int cmd_frf(int argc, char **argv)
+{
+    static const struct option opts[] = {{"input", required_argument, 0, 'i'},
+                                         {"output", required_argument, 0, 'O'},
+                                         {"block", required_argument, 0, 'b'},
+                                         {"overlap", required_argument, 0, 'o'},
+                                         {"window", required_argument, 0, 'w'},
+                                         {"detrend", required_argument, 0, 'd'},
+                                         {"analytic", no_argument, 0, 'a'},
+                                         {"csv", no_argument, 0, 'c'},
+                                         {"plot", required_argument, 0, 'p'},
+                                         {"open-loop-from", required_argument, 0, 'L'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    frf_job j = {0};
+    an_block b;
+    an_block_defaults(&b);
+    int csv = 0, want_an = 0, c, rc = 2;
+    const char *plotfile = NULL, *lawpath = NULL;
+    law_set law = {0};
+    std_table lstd = {0};
+    law_std lls = {0};
+    int lctl = -1, lsens[LAW_SENSORS];
+    char err[UTIL_ERRLEN];
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (c) {
+        case 'i':
+            if (an_names_add(&j.ins, &j.nin, optarg, err, sizeof err))
+                goto usage_err;
+            j.in = j.ins[0];
+            break;
+        case 'O':
+            if (an_names_add(&j.out, &j.nout, optarg, err, sizeof err))
+                goto usage_err;
+            break;
+        case 'b': case 'o': case 'w': case 'd':
+            if (an_block_option(&b, c, optarg, err, sizeof err))
+                goto usage_err;
+            break;
+        case 'a': want_an = 1; break;
+        case 'c': csv = 1; break;
+        case 'p': plotfile = optarg; break;
+        case 'L': lawpath = optarg; break;
+        case 'h': frf_usage(stdout); rc = 0; goto done;
+        default:
+            fprintf(stderr, "sarec frf: unknown or incomplete option '%s' (see 'sarec frf --help')\n",
+                    argv[optind - 1]);
+            goto done;
+        }
+    }
+    if (optind >= argc || !j.in || j.nout == 0) {
+        fprintf(stderr, "sarec frf: %s\n",
+                optind >= argc ? "no RUN.h5 given" : "--input and --output are required");
+        frf_usage(stderr);
+        goto done;
+    }
+    size_t nov;
+    if (an_block_noverlap(&b, &nov, err, sizeof err))
+        goto usage_err;
+    if (j.nin > 1 && lawpath) {
+        fprintf(stderr, "sarec frf: --open-loop-from takes a single --input\n");
+        goto done;
+    }
+    if (lawpath && want_an) {
+        fprintf(stderr, "sarec frf: --open-loop-from and --analytic do not go together (the input is an EXC channel)\n");
+        goto done;
+    }
+    if (j.nin > 1 && plotfile) {
+        fprintf(stderr, "sarec frf: --plot takes a single --input\n");
+        goto done;
+    }
+    rc = 1;
+    if (open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err)) {
+        fprintf(stderr, "sarec frf: %s\n", err);
+        goto done;
+    }
+    if (j.nin > 1) {
+        if (compute_mimo(&j, &b, err, sizeof err)) {
+            fprintf(stderr, "sarec frf: %s\n", err);
+            goto done;
+        }
+        if (want_an) {
+            j.anm = calloc(j.nin * j.nout * j.nfreq, sizeof *j.anm);
+            if (!j.anm) {
+                fprintf(stderr, "sarec frf: out of memory\n");
+                goto done;
+            }
+            for (size_t i = 0; i < j.nin; i++) {
+                double complex *a = NULL;
+                if (analytic(&j, j.ins[i], &a, err, sizeof err)) {
+                    free(a);
+                    fprintf(stderr, "sarec frf: %s\n", err);
+                    goto done;
+                }
+                memcpy(j.anm + i * j.nout * j.nfreq, a, j.nout * j.nfreq * sizeof *a);
+                free(a);
+            }
+        }
+        print_table_mimo(&j, csv);
+        rc = 0;
+        goto done;
+    }
+    j.nshow = j.nout;
+    if ((lawpath && open_loop_prepare(&j, lawpath, &law, &lstd, &lls, &lctl, lsens, err,
+                                      sizeof err)) ||
+        compute(&j, &b, err, sizeof err) ||
+        (want_an && analytic(&j, j.in, &j.an, err, sizeof err)) ||
+        (lawpath && open_loop(&j, &law, lctl, lsens, err, sizeof err))) {
+        fprintf(stderr, "sarec frf: %s\n", err);
+        goto done;
+    }
+    frf_job shown = j; /* the law's sensors and CMD are for the estimates only */
+    shown.nout = j.nshow;
+    print_table(&shown, csv);
+    if (plotfile && plot(&shown, plotfile, err, sizeof err)) {
+        fprintf(stderr, "sarec frf: %s\n", err);
+        goto done;
+    }
+    rc = 0;
+    goto done;
+usage_err:
+    fprintf(stderr, "sarec frf: %s\n", err);
+    rc = 2;
+done:
+    for (size_t i = 0; i < j.nrec; i++)
+        an_close(j.rec[i]);
+    free(j.rec);
+    an_names_free(j.out, j.nout);
+    an_names_free(j.ins, j.nin);
+    free(j.gxx);
+    free(j.gxy);
+    free(j.gyy);
+    free(j.hm);
+    free(j.mcoh);
+    free(j.anm);
+    free(j.ol);
+    free(j.rd);
+    free(j.rdl);
+    if (lawpath) {
+        law_free(&law);
+        std_free(&lstd);
+    }
+    free(j.freq);
+    free(j.pxx);
+    free(j.pyy);
+    free(j.pxy);
+    free(j.an);
+    return rc;
+}

@@ -1,0 +1,307 @@
+/* cmd_psd.c -- `sarec psd RUN.h5... [--channel NAME...]`: Welch power spectral densities
+ * of recorded channels, averaged over several records with the spread per line. */
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cmd.h"
+#include "sarec_analysis.h"
+#include "sarec_engine.h"
+
+static void psd_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: sarec psd RUN.h5... [--channel NAME[,NAME]...] [options]\n"
+            "\n"
+            "Welch power spectral density (one-sided, U^2/Hz) of each channel, as\n"
+            "scipy.signal.welch computes it.  One record: columns freq_hz,NAME...  Several\n"
+            "records (same rate, all with the channels): the mean over the records and the\n"
+            "sample standard deviation (ddof 1) per line, freq_hz,NAME_mean,NAME_std...\n"
+            "  --channel NAME        channel(s) to analyse, repeatable or comma-separated\n"
+            "                        (default: every channel of the first record)\n");
+    an_block_usage(f);
+    fprintf(f,
+            "  --csv                 print the table as CSV with a header row\n"
+            "  --plot FILE           also plot it, log-log (FILE .png, .svg or .pdf)\n");
+}
+
+typedef struct psd_job {
+    char **names;
+    size_t nn;
+    an_record **rec;
+    size_t nrec;
+    double *psd; /* [rec][chan][line] */
+    size_t nfreq;
+    double *freq; /* nfreq, Hz */
+} psd_job;
+
+/* Open the records and check they agree; on failure err names the file. */
+static int open_records(psd_job *j, char **paths, size_t np, char *err, size_t errlen)
+{
+    j->rec = calloc(np, sizeof *j->rec);
+    if (!j->rec)
+        return util_err(err, errlen, "out of memory");
+    for (size_t i = 0; i < np; i++) {
+        if (an_open(&j->rec[i], paths[i], err, errlen))
+            return -1;
+        j->nrec++;
+        if (i > 0 && an_rate(j->rec[i]) != an_rate(j->rec[0]))
+            return util_err(err, errlen, "%s: rate %g Hz differs from %s's %g Hz", paths[i],
+                            an_rate(j->rec[i]), paths[0], an_rate(j->rec[0]));
+    }
+    if (j->nn == 0) {
+        for (size_t c = 0; c < an_nchannels(j->rec[0]); c++)
+            if (an_names_add(&j->names, &j->nn, an_channel_name(j->rec[0], c), err, errlen))
+                return -1;
+        if (j->nn == 0)
+            return util_err(err, errlen, "%s: no channels", paths[0]);
+    }
+    for (size_t i = 0; i < j->nrec; i++)
+        for (size_t c = 0; c < j->nn; c++)
+            if (!an_has_channel(j->rec[i], j->names[c]))
+                return util_err(err, errlen, "%s: no channel '%s'", paths[i], j->names[c]);
+    return 0;
+}
+
+/* Compute every PSD. */
+static int compute(psd_job *j, const an_block *b, char *err, size_t errlen)
+{
+    size_t nov;
+    spec_welch *w = NULL;
+    if (an_block_noverlap(b, &nov, err, errlen) ||
+        spec_welch_create(&w, b->block, nov, b->window, b->detrend, an_rate(j->rec[0]), err,
+                          errlen))
+        return -1;
+    int rc = -1;
+    j->nfreq = spec_welch_nfreq(w);
+    j->psd = malloc(j->nrec * j->nn * j->nfreq * sizeof *j->psd);
+    j->freq = malloc(j->nfreq * sizeof *j->freq);
+    if (!j->psd || !j->freq) {
+        util_err(err, errlen, "out of memory");
+        goto done;
+    }
+    for (size_t k = 0; k < j->nfreq; k++)
+        j->freq[k] = spec_welch_freq(w, k);
+    for (size_t i = 0; i < j->nrec; i++) {
+        if (spec_welch_nseg(w, an_samples(j->rec[i])) == 0) {
+            util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu",
+                     an_path(j->rec[i]), an_samples(j->rec[i]), b->block);
+            goto done;
+        }
+        for (size_t c = 0; c < j->nn; c++) {
+            double *x;
+            if (an_read(j->rec[i], j->names[c], &x, err, errlen))
+                goto done;
+            int e = spec_welch_psd(w, x, an_samples(j->rec[i]),
+                                   j->psd + (i * j->nn + c) * j->nfreq, err, errlen);
+            free(x);
+            if (e) {
+                util_err_prefix(err, errlen, an_path(j->rec[i]));
+                goto done;
+            }
+        }
+    }
+    rc = 0;
+done:
+    spec_welch_destroy(w);
+    return rc;
+}
+
+/* Mean and sample standard deviation over records of channel c at line k. */
+static void stats(const psd_job *j, size_t c, size_t k, double *mean, double *sd)
+{
+    double s = 0, s2 = 0;
+    for (size_t i = 0; i < j->nrec; i++)
+        s += j->psd[(i * j->nn + c) * j->nfreq + k];
+    *mean = s / (double)j->nrec;
+    for (size_t i = 0; i < j->nrec; i++) {
+        double d = j->psd[(i * j->nn + c) * j->nfreq + k] - *mean;
+        s2 += d * d;
+    }
+    *sd = j->nrec > 1 ? sqrt(s2 / (double)(j->nrec - 1)) : 0;
+}
+
+/* Print the table: header, then one row per frequency line. */
+static void print_table(const psd_job *j, int csv)
+{
+    static char buf[1 << 16];
+    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+    int multi = j->nrec > 1;
+    if (!csv) {
+        printf("# PSD, one-sided, density (units^2/Hz)");
+        for (size_t c = 0; c < j->nn; c++) {
+            char u[64];
+            an_channel_attr(j->rec[0], j->names[c], "units", u, sizeof u);
+            printf("%s %s [%s^2/Hz]", c ? "," : ":", j->names[c], u[0] ? u : "?");
+        }
+        printf("\n");
+    }
+    printf(csv ? "freq_hz" : "%13s", "freq_hz");
+    for (size_t c = 0; c < j->nn; c++) {
+        char h[300];
+        if (multi) {
+            snprintf(h, sizeof h, "%s_mean", j->names[c]);
+            csv ? printf(",%s", h) : printf(" %13s", h);
+            snprintf(h, sizeof h, "%s_std", j->names[c]);
+        } else {
+            snprintf(h, sizeof h, "%s", j->names[c]);
+        }
+        csv ? printf(",%s", h) : printf(" %13s", h);
+    }
+    printf("\n");
+    for (size_t k = 0; k < j->nfreq; k++) {
+        an_put_num(stdout, j->freq[k], csv);
+        for (size_t c = 0; c < j->nn; c++) {
+            double m, sd;
+            stats(j, c, k, &m, &sd);
+            fputc(csv ? ',' : ' ', stdout);
+            an_put_num(stdout, m, csv);
+            if (multi) {
+                fputc(csv ? ',' : ' ', stdout);
+                an_put_num(stdout, sd, csv);
+            }
+        }
+        fputc('\n', stdout);
+    }
+    fflush(stdout);
+}
+
+/* Basename of a path, for legends. */
+static const char *base(const char *p)
+{
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+/* Plot every record's PSD per channel (and the mean when there are several). */
+static int plot(const psd_job *j, const char *path, char *err, size_t errlen)
+{
+    size_t per = j->nrec > 1 ? j->nrec + 1 : 1;
+    size_t ns = j->nn * per;
+    plot_series *s = calloc(ns, sizeof *s);
+    char (*lab)[160] = calloc(ns, sizeof *lab);
+    double *mean = malloc(j->nn * j->nfreq * sizeof *mean);
+    char units[64] = "", ylab[160];
+    int mixed = 0, rc = -1;
+    if (!s || !lab || !mean) {
+        util_err(err, errlen, "out of memory");
+        goto done;
+    }
+    for (size_t c = 0; c < j->nn; c++) {
+        char u[64];
+        an_channel_attr(j->rec[0], j->names[c], "units", u, sizeof u);
+        if (c == 0)
+            snprintf(units, sizeof units, "%s", u);
+        else if (strcmp(u, units))
+            mixed = 1;
+        for (size_t k = 0; k < j->nfreq; k++) {
+            double sd;
+            stats(j, c, k, &mean[c * j->nfreq + k], &sd);
+        }
+        for (size_t i = 0; i < per; i++) {
+            plot_series *q = &s[c * per + i];
+            q->x = j->freq + 1; /* skip DC on the log axis */
+            q->n = j->nfreq - 1;
+            q->color = (int)(c * per + i);
+            if (i < j->nrec && per > 1) {
+                q->y = j->psd + (i * j->nn + c) * j->nfreq + 1;
+                q->dashed = 1;
+                snprintf(lab[c * per + i], sizeof lab[0], "%s %s [%s]", j->names[c],
+                         base(an_path(j->rec[i])), u);
+            } else {
+                q->y = mean + c * j->nfreq + 1;
+                snprintf(lab[c * per + i], sizeof lab[0], "%s%s [%s]", j->names[c],
+                         per > 1 ? " mean" : "", u);
+            }
+            q->label = lab[c * per + i];
+        }
+    }
+    if (mixed || !units[0])
+        snprintf(ylab, sizeof ylab, "PSD (units#u2#d/Hz, see legend)");
+    else
+        snprintf(ylab, sizeof ylab, "PSD (%s#u2#d/Hz)", units);
+    char title[200];
+    snprintf(title, sizeof title, "Welch PSD: %s%s", base(an_path(j->rec[0])),
+             j->nrec > 1 ? " and others (mean)" : "");
+    plot_panel pn = {title, "Frequency (Hz)", ylab, 1, 1, 0, 0, 0, s, ns};
+    rc = plot_write(path, &pn, 1, err, errlen);
+done:
+    free(s);
+    free(lab);
+    free(mean);
+    return rc;
+}
+
+int cmd_psd(int argc, char **argv)
+{
+    static const struct option opts[] = {{"channel", required_argument, 0, 'C'},
+                                         {"block", required_argument, 0, 'b'},
+                                         {"overlap", required_argument, 0, 'o'},
+                                         {"window", required_argument, 0, 'w'},
+                                         {"detrend", required_argument, 0, 'd'},
+                                         {"csv", no_argument, 0, 'c'},
+                                         {"plot", required_argument, 0, 'p'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    psd_job j = {0};
+    an_block b;
+    an_block_defaults(&b);
+    int csv = 0, c, rc = 2;
+    const char *plotfile = NULL;
+    char err[UTIL_ERRLEN];
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (c) {
+        case 'C':
+            if (an_names_add(&j.names, &j.nn, optarg, err, sizeof err))
+                goto usage_err;
+            break;
+        case 'b': case 'o': case 'w': case 'd':
+            if (an_block_option(&b, c, optarg, err, sizeof err))
+                goto usage_err;
+            break;
+        case 'c': csv = 1; break;
+        case 'p': plotfile = optarg; break;
+        case 'h': psd_usage(stdout); rc = 0; goto done;
+        default:
+            fprintf(stderr, "sarec psd: unknown or incomplete option '%s' (see 'sarec psd --help')\n",
+                    argv[optind - 1]);
+            goto done;
+        }
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "sarec psd: no RUN.h5 given\n");
+        psd_usage(stderr);
+        goto done;
+    }
+    size_t nov;
+    if (an_block_noverlap(&b, &nov, err, sizeof err))
+        goto usage_err;
+    rc = 1;
+    if (open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err) ||
+        compute(&j, &b, err, sizeof err)) {
+        fprintf(stderr, "sarec psd: %s\n", err);
+        goto done;
+    }
+    print_table(&j, csv);
+    if (plotfile && plot(&j, plotfile, err, sizeof err)) {
+        fprintf(stderr, "sarec psd: %s\n", err);
+        goto done;
+    }
+    rc = 0;
+    goto done;
+usage_err:
+    fprintf(stderr, "sarec psd: %s\n", err);
+    rc = 2;
+done:
+    for (size_t i = 0; i < j.nrec; i++)
+        an_close(j.rec[i]);
+    free(j.rec);
+    an_names_free(j.names, j.nn);
+    free(j.psd);
+    free(j.freq);
+    return rc;
+}

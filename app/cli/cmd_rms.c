@@ -1,0 +1,254 @@
+/* cmd_rms.c -- `sarec rms RUN.h5...`: per-channel mean, RMS, min and max; per control
+ * surface the position and rate RMS and peaks against the actuator limits, and the time
+ * spent on a limit (section IV.B of the paper: closed-loop control RMS). */
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cmd.h"
+#include "sarec_analysis.h"
+#include "sarec_engine.h"
+
+/* A mean larger than this fraction of the RMS is noted ("non-zero mean"). */
+static const double MEAN_NOTE = 0.05;
+
+static void rms_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: sarec rms RUN.h5... [--csv]\n"
+            "\n"
+            "Table 1, per channel: units, mean, RMS (sqrt of the mean square, mean included),\n"
+            "min, max, and a note when |mean| > 5%% of the RMS.\n"
+            "Table 2, per control surface S (a channel SPOS of group POS): RMS and peak |x| of\n"
+            "SPOS (deg) and SRAT (deg/s), the actuator limits and the peaks in %% of them when\n"
+            "the record's /config names them (numbers S_pos_lim_deg, S_rate_lim_dps, or\n"
+            "'actuators': an actuator table file or name), and the time (s) spent on the\n"
+            "position and rate limits from the SSATP / SSATR channels (non-zero samples)\n"
+            "when the record has them.  Unknown values are left empty.\n"
+            "  --csv                 print the tables as CSV with a header row, a blank line\n"
+            "                        between them\n");
+}
+
+typedef struct ch_stats {
+    double mean, rms, min, max, peak; /* channel units; peak = max |x| */
+    size_t nonzero;                   /* samples != 0 */
+} ch_stats;
+
+static void stats_of(const double *x, size_t n, ch_stats *s)
+{
+    double sum = 0, sq = 0, mn = INFINITY, mx = -INFINITY;
+    size_t nz = 0;
+    for (size_t i = 0; i < n; i++) {
+        sum += x[i];
+        sq += x[i] * x[i];
+        mn = x[i] < mn ? x[i] : mn;
+        mx = x[i] > mx ? x[i] : mx;
+        nz += x[i] != 0;
+    }
+    s->mean = n ? sum / (double)n : NAN;
+    s->rms = n ? sqrt(sq / (double)n) : NAN;
+    s->min = n ? mn : NAN;
+    s->max = n ? mx : NAN;
+    s->peak = n ? fmax(fabs(mn), fabs(mx)) : NAN;
+    s->nonzero = nz;
+}
+
+/* Print a table cell: text padded (text mode) or a CSV field. */
+static void cell_s(const char *s, int width, int csv, int last)
+{
+    if (csv)
+        cli_csv_field(stdout, s, last ? '\n' : ',');
+    else
+        printf("%-*s%s", width, s, last ? "\n" : " ");
+}
+
+/* A number cell; NAN prints empty. */
+static void cell_n(double v, int csv, int last)
+{
+    char b[40] = "";
+    if (!isnan(v))
+        snprintf(b, sizeof b, csv ? "%.17g" : "%.6g", v);
+    if (csv)
+        cli_csv_field(stdout, b, last ? '\n' : ',');
+    else
+        printf("%13s%s", b, last ? "\n" : " ");
+}
+
+/* Read and summarize a channel; -1 with err set. */
+static int chan_stats(const an_record *r, const char *name, ch_stats *s, char *err,
+                      size_t errlen)
+{
+    double *x;
+    if (an_read(r, name, &x, err, errlen))
+        return -1;
+    stats_of(x, an_samples(r), s);
+    free(x);
+    return 0;
+}
+
+/* The actuator limits of surface S from /config; NAN when not named. */
+static void limits(const an_record *r, const act_table *t, const char *surf, double *pos,
+                   double *rat)
+{
+    char key[96];
+    *pos = *rat = NAN;
+    snprintf(key, sizeof key, "%s_pos_lim_deg", surf);
+    if (an_config_num(r, key, pos))
+        *pos = NAN;
+    snprintf(key, sizeof key, "%s_rate_lim_dps", surf);
+    if (an_config_num(r, key, rat))
+        *rat = NAN;
+    const act_params *p = t->n ? act_table_find(t, surf) : NULL;
+    if (p && isnan(*pos))
+        *pos = p->pos_lim;
+    if (p && isnan(*rat))
+        *rat = p->rate_lim;
+}
+
+static int rms_one(const char *path, int csv)
+{
+    char err[UTIL_ERRLEN];
+    an_record *r;
+    if (an_open(&r, path, err, sizeof err)) {
+        fprintf(stderr, "sarec rms: %s\n", err);
+        return 1;
+    }
+    int rc = 1;
+    act_table tab = {0};
+    char act[1024];
+    if (!an_config_str(r, "actuators", act, sizeof act) && act[0] && strcmp(act, "none")) {
+        char e2[UTIL_ERRLEN];
+        if (act_table_load(&tab, act, e2, sizeof e2) &&
+            act_table_load_named(&tab, act, e2, sizeof e2))
+            fprintf(stderr, "sarec rms: %s: actuator table '%s' not readable, limits left out\n",
+                    path, act);
+    }
+    double rate = an_rate(r);
+    if (!csv)
+        printf("%s: %zu samples at %g Hz (%g s)\n\n", path, an_samples(r), rate,
+               (double)an_samples(r) / rate);
+    const char *h1[] = {"channel", "units", "mean", "rms", "min", "max", "note"};
+    for (int i = 0; i < 7; i++)
+        if (csv || i < 2)
+            cell_s(h1[i], i == 0 ? 12 : 10, csv, i == 6);
+        else
+            printf("%13s%s", h1[i], i == 6 ? "\n" : " ");
+    for (size_t c = 0; c < an_nchannels(r); c++) {
+        const char *name = an_channel_name(r, c);
+        ch_stats s;
+        char u[64], note[64] = "";
+        if (chan_stats(r, name, &s, err, sizeof err)) {
+            fprintf(stderr, "sarec rms: %s\n", err);
+            goto done;
+        }
+        an_channel_attr(r, name, "units", u, sizeof u);
+        if (fabs(s.mean) > MEAN_NOTE * s.rms && s.rms > 0)
+            snprintf(note, sizeof note, "non-zero mean (%.0f%% of rms)",
+                     100.0 * fabs(s.mean) / s.rms);
+        cell_s(name, 12, csv, 0);
+        cell_s(u, 10, csv, 0);
+        cell_n(s.mean, csv, 0);
+        cell_n(s.rms, csv, 0);
+        cell_n(s.min, csv, 0);
+        cell_n(s.max, csv, 0);
+        if (csv)
+            cli_csv_field(stdout, note, '\n');
+        else
+            printf("%s\n", note);
+    }
+    printf("\n");
+    const char *h2[] = {"surface",   "pos_rms",   "pos_peak",  "pos_limit", "pos_peak_pct",
+                        "rat_rms",   "rat_peak",  "rat_limit", "rat_peak_pct", "sat_pos_s",
+                        "sat_rate_s"};
+    int nsurf = 0;
+    for (size_t c = 0; c < an_nchannels(r); c++) {
+        const char *name = an_channel_name(r, c);
+        size_t len = strlen(name);
+        char g[32], surf[64], nm[96];
+        an_channel_attr(r, name, "group", g, sizeof g);
+        if (strcmp(g, "POS") || len < 4 || len > 60 || strcmp(name + len - 3, "POS"))
+            continue;
+        snprintf(surf, sizeof surf, "%.*s", (int)(len - 3), name);
+        if (nsurf++ == 0) {
+            if (!csv)
+                printf("surfaces (position deg, rate deg/s, saturated time s):\n");
+            for (int i = 0; i < 11; i++)
+                if (csv || i == 0)
+                    cell_s(h2[i], 8, csv, i == 10);
+                else
+                    printf("%13s%s", h2[i], i == 10 ? "\n" : " ");
+        }
+        ch_stats ps, rs = {NAN, NAN, NAN, NAN, NAN, 0}, sp, sr;
+        double plim, rlim, tp = NAN, tr = NAN;
+        if (chan_stats(r, name, &ps, err, sizeof err))
+            goto fail;
+        snprintf(nm, sizeof nm, "%sRAT", surf);
+        if (an_has_channel(r, nm) && chan_stats(r, nm, &rs, err, sizeof err))
+            goto fail;
+        snprintf(nm, sizeof nm, "%sSATP", surf);
+        if (an_has_channel(r, nm)) {
+            if (chan_stats(r, nm, &sp, err, sizeof err))
+                goto fail;
+            tp = (double)sp.nonzero / rate;
+        }
+        snprintf(nm, sizeof nm, "%sSATR", surf);
+        if (an_has_channel(r, nm)) {
+            if (chan_stats(r, nm, &sr, err, sizeof err))
+                goto fail;
+            tr = (double)sr.nonzero / rate;
+        }
+        limits(r, &tab, surf, &plim, &rlim);
+        cell_s(surf, 8, csv, 0);
+        double row[10] = {ps.rms, ps.peak, plim, 100.0 * ps.peak / plim,
+                          rs.rms, rs.peak, rlim, 100.0 * rs.peak / rlim, tp, tr};
+        for (int i = 0; i < 10; i++)
+            cell_n(row[i], csv, i == 9);
+    }
+    if (nsurf == 0 && csv)
+        for (int i = 0; i < 11; i++)
+            cell_s(h2[i], 8, csv, i == 10);
+    if (nsurf == 0 && !csv)
+        printf("no control-surface positions (group POS) in the record\n");
+    rc = 0;
+    goto done;
+fail:
+    fprintf(stderr, "sarec rms: %s\n", err);
+done:
+    act_table_free(&tab);
+    an_close(r);
+    fflush(stdout);
+    return rc;
+}
+
+int cmd_rms(int argc, char **argv)
+{
+    static const struct option opts[] = {{"csv", no_argument, 0, 'c'},
+                                         {"help", no_argument, 0, 'h'},
+                                         {0, 0, 0, 0}};
+    int csv = 0, c, rc = 0;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+        switch (c) {
+        case 'c': csv = 1; break;
+        case 'h': rms_usage(stdout); return 0;
+        default:
+            fprintf(stderr, "sarec rms: unknown or incomplete option '%s' (see 'sarec rms --help')\n",
+                    argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "sarec rms: no RUN.h5 given\n");
+        rms_usage(stderr);
+        return 2;
+    }
+    for (int i = optind; i < argc; i++) {
+        if (i > optind)
+            printf("\n");
+        rc |= rms_one(argv[i], csv);
+    }
+    return rc;
+}

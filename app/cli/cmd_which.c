@@ -1,0 +1,65 @@
+/* cmd_which.c -- `sarec which`: the file a plant-set or law name stands for (find.h). */
+#include <getopt.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cmd.h"
+#include "sarec_engine.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: sarec which [--plant | --law] NAME...\n"
+               "\n"
+               "Print the absolute path of the plant set (else the control law) each NAME\n"
+               "stands for, one per line, as --plant, --law1 and the analyses resolve it:\n"
+               "$SAREC_PATH, the user folder, the shipped files, the plugin folder (sarec(1),\n"
+               "FILES, \"Names and the search path\").  A path is printed as it is.\n"
+               "\n"
+               "  --plant     look only for plant sets\n"
+               "  --law       look only for control laws\n"
+               "  --help      this text\n"
+               "\n"
+               "Exit status: 0 all found, 1 a name unknown or ambiguous (the reason on stderr),\n"
+               "2 bad usage.\n");
+}
+
+int cmd_which(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"plant", no_argument, NULL, 'p'}, {"law", no_argument, NULL, 'l'},
+        {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    int only = -1, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "+h", opts, NULL)) != -1) {
+        if (c == 'h') {
+            usage(stdout);
+            return 0;
+        } else if (c == 'p' || c == 'l') {
+            only = c == 'p' ? FIND_PLANT : FIND_LAW;
+        } else {
+            fprintf(stderr, "sarec which: unknown option '%s' (see 'sarec which --help')\n",
+                    argv[optind - 1]);
+            return 2;
+        }
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "sarec which: no NAME given (see 'sarec which --help')\n");
+        return 2;
+    }
+    int rc = 0;
+    for (int i = optind; i < argc; i++) {
+        char path[4096], err[UTIL_ERRLEN], lerr[UTIL_ERRLEN];
+        int kind = only < 0 ? FIND_PLANT : only;
+        int bad = find_resolve(kind, argv[i], path, sizeof path, err, sizeof err);
+        if (bad && only < 0 && !find_resolve(FIND_LAW, argv[i], path, sizeof path, lerr,
+                                             sizeof lerr))
+            bad = 0; /* not a plant set, but a law */
+        if (bad) {
+            fprintf(stderr, "sarec which: %s\n", err);
+            rc = 1;
+        } else
+            printf("%s\n", path);
+    }
+    return rc;
+}

@@ -1,0 +1,280 @@
+/* runopt.c -- `sarec run` options into an eng_config (see runopt.h). */
+#include "runopt.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "excite.h"
+#include "flags.h"
+#include "rng.h"
+#include "util.h"
+
+void ro_usage(FILE *f)
+{
+    fprintf(f,
+            "  --plant FILE          plant set (.plant file) or plant plugin (.so)\n"
+            "  --plant-options STR   option string passed to a plant plugin\n"
+            "  --mach M, --q Q       flight condition (q in psf); between grid points the\n"
+            "                        model is interpolated\n"
+            "  --point IM,IQ         grid point by index (0-based)\n"
+            "  --duration S          run length in seconds (default 10; 60 in the TUI)\n"
+            "  --rate HZ             sample rate (default 1000)\n"
+            "  --seed N|clock        random seed (default 0, the check case)\n"
+            "  --excite SPEC         excitation, repeatable: TYPE:TARGET:AMP:PARAMS[:key=val...]\n"
+            "                        logsweep|linsweep|noise|multisine|randms (F0-F1),\n"
+            "                        sine|square|triangle (F), doublet|pulse (width s);\n"
+            "                        options start=S dur=S fade=S; TARGET a surface or a\n"
+            "                        feedback sensor, or HT+FLAP for orthogonal multisines\n"
+            "  --input FILE          external excitation time history (CSV t,SURF,...)\n"
+            "  --law1 FILE, --law2 FILE  control laws SYS1 and SYS2 (.law or plugin)\n"
+            "  --set NAME=VALUE      a flag at the start (repeatable): cmd_fdbk=open|closed,\n"
+            "                        sen_fdbk=open|closed, law=1|2, exc=on|off, turb=on|off,\n"
+            "                        turb_sel=dryden|vonkarman|conv, act_delay=on|off,\n"
+            "                        act_limits=on|off, act=model|ideal\n"
+            "  --at T:NAME=VALUE     change a flag at T s (repeatable), e.g. 5:cmd_fdbk=closed\n"
+            "  --turb MODEL          turbulence on with MODEL (dryden, vonkarman, conv)\n"
+            "  --bias NAME=VALUE     trim bias of a surface (deg) or bias of a sensor (repeatable)\n"
+            "  --diverge-limit G     accelerometer bound for divergence (default 1e4 g)\n"
+            "  --q-ramp Q0:Q1:T      q moves linearly from Q0 to Q1 psf over T s, then holds\n"
+            "                        (with --mach, instead of --q; dense integrator; QBAR)\n"
+            "  --pace X              X times real time, 0 as fast as possible (default 0;\n"
+            "                        1 in the TUI)\n"
+            "  --out FILE.h5         run record (default run-<UTC time>.h5)\n"
+            "  --force               overwrite an existing record\n"
+            "  --integrator auto|dense  state-update form (default auto: modal if sound)\n"
+            "  --quiet               no summary line\n");
+}
+
+static const struct option OPTS[] = {
+    {"plant", required_argument, 0, 'p'},   {"plant-options", required_argument, 0, 'P'},
+    {"mach", required_argument, 0, 'm'},    {"q", required_argument, 0, 'q'},
+    {"point", required_argument, 0, 'g'},   {"duration", required_argument, 0, 'd'},
+    {"rate", required_argument, 0, 'r'},    {"seed", required_argument, 0, 's'},
+    {"excite", required_argument, 0, 'x'},  {"input", required_argument, 0, 'i'},
+    {"pace", required_argument, 0, 'a'},    {"out", required_argument, 0, 'o'},
+    {"force", no_argument, 0, 'f'},         {"integrator", required_argument, 0, 'I'},
+    {"quiet", no_argument, 0, 'Q'},         {"help", no_argument, 0, 'h'},
+    {"law1", required_argument, 0, '1'},    {"law2", required_argument, 0, '2'},
+    {"set", required_argument, 0, 'S'},     {"at", required_argument, 0, 'T'},
+    {"turb", required_argument, 0, 'U'},    {"bias", required_argument, 0, 'B'},
+    {"diverge-limit", required_argument, 0, 'D'},
+    {"q-ramp", required_argument, 0, 'R'},
+    {0, 0, 0, 0}};
+
+/* The long name of option code c, for messages. */
+static const char *opt_name(int c)
+{
+    for (const struct option *o = OPTS; o->name; o++)
+        if (o->val == c)
+            return o->name;
+    return "?";
+}
+
+/* --turb MODEL as a static "turb_sel=MODEL" (so o holds no pointer into itself). */
+static const char *turb_sel_of(const char *model, char *err, size_t errlen)
+{
+    static const char *const sel[] = {"turb_sel=dryden", "turb_sel=vonkarman", "turb_sel=conv"};
+    for (size_t i = 0; i < sizeof sel / sizeof sel[0]; i++)
+        if (!strcmp(sel[i] + 9, model))
+            return sel[i];
+    char buf[96];
+    int f, v;
+    snprintf(buf, sizeof buf, "turb_sel=%s", model);
+    if (!flag_parse(buf, &f, &v, err, errlen))
+        util_err(err, errlen, "--turb: unknown model '%s'", model);
+    return NULL;
+}
+
+/* Append s to a list of cap entries. */
+static int add(const char **list, int *n, int cap, const char *s, int c, char *err, size_t errlen)
+{
+    if (*n == cap)
+        return util_err(err, errlen, "at most %d --%s options", cap, opt_name(c));
+    list[(*n)++] = s;
+    return 0;
+}
+
+/* Flags and the excitation grammar (targets are checked against the plant later). */
+static int check_values(const ro_opts *o, char *err, size_t errlen)
+{
+    const eng_config *cfg = &o->cfg;
+    for (int i = 0; i < cfg->n_set + cfg->n_at; i++) {
+        int f, v;
+        flag_change fc;
+        if (i < cfg->n_set ? flag_parse(cfg->set[i], &f, &v, err, errlen)
+                           : flag_parse_at(cfg->at[i - cfg->n_set], &fc, err, errlen))
+            return -1;
+    }
+    for (int i = 0; i < cfg->n_excite; i++) {
+        exc_gen g[EXC_MAX_TARGETS];
+        int got = exc_parse_all(g, EXC_MAX_TARGETS, cfg->excite[i], cfg->duration,
+                                1.0 / cfg->rate_hz, 0, err, errlen);
+        if (got < 0)
+            return -1;
+        for (int j = 0; j < got; j++)
+            exc_free(&g[j]);
+    }
+    return 0;
+}
+
+int ro_parse(ro_opts *o, int argc, char **argv, char *err, size_t errlen)
+{
+    memset(o, 0, sizeof *o);
+    eng_config *cfg = &o->cfg;
+    cfg->point_im = cfg->point_iq = -1;
+    cfg->duration = 10;
+    cfg->rate_hz = 1000;
+    int c;
+    optind = 0; /* glibc: full re-initialisation, so repeated calls work */
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "", OPTS, NULL)) != -1) {
+        double v;
+        switch (c) {
+        case 'p': cfg->plant = optarg; o->given |= RO_PLANT; break;
+        case 'P': cfg->plant_options = optarg; o->given |= RO_PLANT_OPTIONS; break;
+        case 'm':
+            if (util_parse_double(optarg, &cfg->mach))
+                goto bad_number;
+            o->given |= RO_MACH;
+            break;
+        case 'q':
+            if (util_parse_double(optarg, &cfg->q_psf))
+                goto bad_number;
+            o->given |= RO_Q;
+            break;
+        case 'g': {
+            char tail;
+            if (sscanf(optarg, "%d,%d%c", &cfg->point_im, &cfg->point_iq, &tail) != 2 ||
+                cfg->point_im < 0 || cfg->point_iq < 0)
+                return util_err(err, errlen, "--point wants IM,IQ (two indices), got '%s'", optarg);
+            o->given |= RO_POINT;
+            break;
+        }
+        case 'd':
+            if (util_parse_double(optarg, &cfg->duration) || cfg->duration <= 0)
+                goto bad_number;
+            o->given |= RO_DURATION;
+            break;
+        case 'r':
+            if (util_parse_double(optarg, &cfg->rate_hz) || cfg->rate_hz <= 0)
+                goto bad_number;
+            o->given |= RO_RATE;
+            break;
+        case 's':
+            if (!strcmp(optarg, "clock")) {
+                cfg->seed = rng_clock_seed();
+                cfg->seed_clock = 1;
+            } else {
+                char *end;
+                errno = 0;
+                cfg->seed = strtoull(optarg, &end, 10);
+                if (end == optarg || *end || errno || optarg[0] == '-')
+                    goto bad_number;
+                cfg->seed_clock = 0;
+            }
+            o->given |= RO_SEED;
+            break;
+        case 'x':
+            if (add(cfg->excite, &cfg->n_excite, ENG_MAX_EXCITE, optarg, c, err, errlen))
+                return -1;
+            o->given |= RO_EXCITE;
+            break;
+        case 'i': cfg->input_file = optarg; o->given |= RO_INPUT; break;
+        case 'a': /* 0: as fast as possible, the engine's default */
+            if (util_parse_double(optarg, &v) || v < 0)
+                goto bad_number;
+            cfg->pace = v > 0 ? v : 0; /* not -0 */
+            o->given |= RO_PACE;
+            break;
+        case 'o': cfg->out_path = optarg; o->given |= RO_OUT; break;
+        case 'f': cfg->force = 1; o->given |= RO_FORCE; break;
+        case 'I':
+            if (!strcmp(optarg, "dense"))
+                cfg->dense = 1;
+            else if (strcmp(optarg, "auto"))
+                return util_err(err, errlen, "--integrator is auto or dense");
+            o->given |= RO_INTEGRATOR;
+            break;
+        case 'Q': o->quiet = 1; o->given |= RO_QUIET; break;
+        case '1': cfg->law[0] = optarg; o->given |= RO_LAW1; break;
+        case '2': cfg->law[1] = optarg; o->given |= RO_LAW2; break;
+        case 'S':
+            if (add(cfg->set, &cfg->n_set, ENG_MAX_SET, optarg, c, err, errlen))
+                return -1;
+            o->given |= RO_SET;
+            break;
+        case 'T':
+            if (add(cfg->at, &cfg->n_at, ENG_MAX_AT, optarg, c, err, errlen))
+                return -1;
+            o->given |= RO_AT;
+            break;
+        case 'B':
+            if (add(cfg->bias, &cfg->n_bias, ENG_MAX_BIAS, optarg, c, err, errlen))
+                return -1;
+            o->given |= RO_BIAS;
+            break;
+        case 'U': {
+            const char *sel = turb_sel_of(optarg, err, errlen);
+            if (!sel)
+                return -1;
+            if (cfg->n_set + 2 > ENG_MAX_SET)
+                return util_err(err, errlen, "too many --set/--turb options");
+            cfg->set[cfg->n_set++] = "turb=on";
+            cfg->set[cfg->n_set++] = sel;
+            o->given |= RO_SET;
+            break;
+        }
+        case 'R': {
+            char tail;
+            if (sscanf(optarg, "%lf:%lf:%lf%c", &cfg->ramp_q0, &cfg->ramp_q1, &cfg->ramp_t,
+                       &tail) != 3 || !isfinite(cfg->ramp_q0) || !isfinite(cfg->ramp_q1) ||
+                !isfinite(cfg->ramp_t) || cfg->ramp_q0 < 0 || cfg->ramp_q1 < 0 ||
+                cfg->ramp_t < 0)
+                return util_err(err, errlen,
+                                "--q-ramp wants Q0:Q1:T (psf, psf, s; none negative), got '%s'",
+                                optarg);
+            cfg->ramp = 1;
+            o->given |= RO_QRAMP;
+            break;
+        }
+        case 'D':
+            if (util_parse_double(optarg, &cfg->diverge_g) || cfg->diverge_g <= 0)
+                goto bad_number;
+            o->given |= RO_DIVERGE;
+            break;
+        case 'h': return 1;
+        default:
+            return util_err(err, errlen, "unknown or incomplete option '%s' (see 'sarec run --help')",
+                            argv[optind - 1]);
+        }
+    }
+    if (optind < argc)
+        return util_err(err, errlen, "unexpected argument '%s'", argv[optind]);
+    return check_values(o, err, errlen);
+bad_number:
+    return util_err(err, errlen, "invalid value '%s' for --%s", optarg, opt_name(c));
+}
+
+int ro_check(const ro_opts *o, char *err, size_t errlen)
+{
+    if (!o->cfg.plant)
+        return util_err(err, errlen, "--plant FILE is required");
+    if (o->given & RO_QRAMP) {
+        if (o->given & (RO_Q | RO_POINT))
+            return util_err(err, errlen, "--q-ramp replaces --q and --point: give --mach M "
+                                         "--q-ramp Q0:Q1:T");
+        if (!(o->given & RO_MACH))
+            return util_err(err, errlen, "--q-ramp needs --mach M");
+        return 0;
+    }
+    int cond = o->given & (RO_MACH | RO_Q);
+    if ((o->given & RO_POINT) && cond)
+        return util_err(err, errlen, "give either --mach M --q Q or --point IM,IQ, not both");
+    if (!(o->given & RO_POINT) && cond != (RO_MACH | RO_Q))
+        return util_err(err, errlen,
+                        "give the flight condition as --mach M --q Q, or --point IM,IQ");
+    return 0;
+}

@@ -1,0 +1,36 @@
+/*
+ * sarec_engine.h -- the engine room's public face: what the analyses, the command line and
+ * the terminal interface may use (ARCHITECTURE.md).  Each header below documents its own
+ * ownership and failure rules; the engine's other modules (plant, excite, turb, rng,
+ * units, stdchan) are reached only through these.
+ *
+ *   engine.h    one run: create from a run configuration, step, events, destroy
+ *   runopt.h    the `sarec run` options into a run configuration (CLI, batch, TUI)
+ *   plantset.h  plant sets: open, models at a grid point or between points
+ *   law.h       control laws: open, the standard form, discrete steps
+ *   lawtext.h   control-law text (sarec law pack)
+ *   actuator.h  actuator tables and their linear maps
+ *   record.h    the HDF5 run record: writer, and what is known of a record on disk
+ *   h5attr.h    scalar HDF5 attributes of a record, read
+ *   flags.h     the flags and selectors of the signal flow, by name
+ *   find.h      plant sets and laws by name: the search path
+ *   loader.h    shared-object plugins: open with checks, close
+ *   util.h      error messages, installation paths, SHA-256, clocks
+ */
+#ifndef SAREC_ENGINE_PUBLIC_H
+#define SAREC_ENGINE_PUBLIC_H
+
+#include "actuator.h"
+#include "engine.h"
+#include "find.h"
+#include "flags.h"
+#include "h5attr.h"
+#include "law.h"
+#include "lawtext.h"
+#include "loader.h"
+#include "plantset.h"
+#include "record.h"
+#include "runopt.h"
+#include "util.h"
+
+#endif

@@ -1,0 +1,175 @@
+/* stdchan.c -- read a vehicle's standard channel table (see stdchan.h for the format). */
+#include "stdchan.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "sarec_plugin.h"
+#include "units.h"
+#include "util.h"
+
+static const struct {
+    const char *word;
+    int group;
+} GROUPS[] = {
+    {"POS", SAREC_GROUP_POS},       {"RAT", SAREC_GROUP_RAT},
+    {"ACC", SAREC_GROUP_ACC},       {"CMD", SAREC_GROUP_CMD},
+    {"WG", SAREC_GROUP_WG},         {"WGDOT", SAREC_GROUP_WGDOT},
+    {"NOISE", SAREC_GROUP_NOISE},   {"ACCEL", SAREC_GROUP_ACCEL},
+    {"STRAIN", SAREC_GROUP_STRAIN}, {"LOAD", SAREC_GROUP_LOAD},
+};
+
+int std_group_parse(const char *word)
+{
+    for (size_t i = 0; word && i < sizeof GROUPS / sizeof GROUPS[0]; i++)
+        if (strcmp(GROUPS[i].word, word) == 0)
+            return GROUPS[i].group;
+    return 0;
+}
+
+const char *std_group_name(int group)
+{
+    for (size_t i = 0; i < sizeof GROUPS / sizeof GROUPS[0]; i++)
+        if (GROUPS[i].group == group)
+            return GROUPS[i].word;
+    return NULL;
+}
+
+int std_group_is_input(int group) { return group >= SAREC_GROUP_POS && group <= SAREC_GROUP_NOISE; }
+
+const std_channel *std_find(const std_table *t, const char *name)
+{
+    for (size_t i = 0; i < t->n; i++)
+        if (strcmp(t->ch[i].name, name) == 0)
+            return &t->ch[i];
+    return NULL;
+}
+
+size_t std_feedback_count(const std_table *t)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < t->n; i++)
+        n += t->ch[i].feedback != 0;
+    return n;
+}
+
+/* Parse one channel line into c. */
+static int parse_line(char *line, std_channel *c, const char *path, int lineno, char *err,
+                      size_t errlen)
+{
+    char group[16], fb[8];
+    const char *p = line;
+    if (util_next_word(&p, c->name, sizeof c->name) || util_next_word(&p, group, sizeof group) ||
+        util_next_word(&p, c->unit, sizeof c->unit) || util_next_word(&p, c->sign, sizeof c->sign) ||
+        util_next_word(&p, fb, sizeof fb))
+        return util_err(err, errlen, "%s:%d: expected NAME GROUP UNIT SIGN FEEDBACK DESCRIPTION",
+                        path, lineno);
+    c->group = std_group_parse(group);
+    if (!c->group)
+        return util_err(err, errlen, "%s:%d: channel %s: unknown group '%s'", path, lineno,
+                        c->name, group);
+    if (!units_known(c->unit))
+        return util_err(err, errlen, "%s:%d: channel %s: unknown unit '%s'", path, lineno,
+                        c->name, c->unit);
+    if (!units_sign_known(c->sign))
+        return util_err(err, errlen, "%s:%d: channel %s: unknown sign convention '%s'", path,
+                        lineno, c->name, c->sign);
+    if (strcmp(fb, "fb") && strcmp(fb, "-"))
+        return util_err(err, errlen, "%s:%d: channel %s: feedback must be 'fb' or '-'", path,
+                        lineno, c->name);
+    c->feedback = strcmp(fb, "fb") == 0;
+    while (*p && isspace((unsigned char)*p))
+        p++;
+    snprintf(c->description, sizeof c->description, "%s", p);
+    return 0;
+}
+
+int std_load(std_table *t, const char *path, char *err, size_t errlen)
+{
+    memset(t, 0, sizeof *t);
+    snprintf(t->path, sizeof t->path, "%s", path);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return util_err(err, errlen, "%s: cannot open channel standard: %s", path, strerror(errno));
+    char line[1024];
+    int lineno = 0, rc = -1, got;
+    size_t cap = 0;
+    while ((got = util_read_line(f, line, sizeof line, &lineno, path, err, errlen)) > 0) {
+        char *s = line;
+        while (isspace((unsigned char)*s))
+            s++;
+        if (!*s || *s == '#')
+            continue;
+        if (!t->name[0]) {
+            char kw[16];
+            const char *p = s;
+            if (util_next_word(&p, kw, sizeof kw) || strcmp(kw, "standard") ||
+                util_next_word(&p, t->name, sizeof t->name)) {
+                util_err(err, errlen, "%s:%d: expected 'standard NAME'", path, lineno);
+                goto done;
+            }
+            continue;
+        }
+        if (t->n == cap) {
+            cap = cap ? 2 * cap : 64;
+            std_channel *nc = realloc(t->ch, cap * sizeof *nc);
+            if (!nc) {
+                util_err(err, errlen, "%s: out of memory", path);
+                goto done;
+            }
+            t->ch = nc;
+        }
+        std_channel *c = &t->ch[t->n];
+        memset(c, 0, sizeof *c);
+        if (parse_line(s, c, path, lineno, err, errlen))
+            goto done;
+        if (std_find(t, c->name)) {
+            util_err(err, errlen, "%s:%d: channel %s listed twice", path, lineno, c->name);
+            goto done;
+        }
+        t->n++;
+    }
+    if (got < 0)
+        goto done;
+    if (!t->name[0] || t->n == 0) {
+        util_err(err, errlen, "%s: no channels", path);
+        goto done;
+    }
+    rc = 0;
+done:
+    fclose(f);
+    if (rc)
+        std_free(t);
+    return rc;
+}
+
+int std_load_named(std_table *t, const char *name, char *err, size_t errlen)
+{
+    char path[1024], lower[64];
+    size_t i;
+    for (i = 0; name[i] && i < sizeof lower - 1; i++)
+        lower[i] = (char)tolower((unsigned char)name[i]);
+    lower[i] = 0;
+    if (!lower[0] || strchr(lower, '/'))
+        return util_err(err, errlen, "invalid channel standard name '%s'", name);
+    snprintf(path, sizeof path, "%s/standards/%s.std", util_data_dir(), lower);
+    if (std_load(t, path, err, errlen))
+        return -1;
+    if (strcasecmp(t->name, name) != 0) {
+        util_err(err, errlen, "%s: declares standard '%s', expected '%s'", path, t->name, name);
+        std_free(t);
+        return -1;
+    }
+    return 0;
+}
+
+void std_free(std_table *t)
+{
+    free(t->ch);
+    t->ch = NULL;
+    t->n = 0;
+}

@@ -1,0 +1,64 @@
+/*
+ * util.h -- small helpers shared by every module: error messages, paths, hashing.
+ *
+ * Error convention (all of sarec): functions return 0 on success or a negative value
+ * on failure, and write a one-line, NUL-terminated message into a caller-owned buffer
+ * (err, errlen).  Messages name the file and the field first: "r.plant: field 'mach':
+ * not increasing".  No function here allocates unless it says so.
+ */
+#ifndef SAREC_UTIL_H
+#define SAREC_UTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define UTIL_ERRLEN 512
+
+/* printf into err (if err and errlen); always returns -1 so callers can `return util_err(...)`. */
+int util_err(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* Prefix the message already in err with "prefix: ". */
+void util_err_prefix(char *err, size_t errlen, const char *prefix);
+
+/* Directory holding the running executable (e.g. ".../build/bin"); "" if unknown. */
+const char *util_exe_dir(void);
+
+/* Installation-relative data folder: $SAREC_DATADIR, else <exe>/../share/sarec. */
+const char *util_data_dir(void);
+
+/* Installation-relative plugin folder: $SAREC_PLUGINDIR, else <exe>/../lib/sarec/plugins. */
+const char *util_plugin_dir(void);
+
+/* SHA-256 of a file as 64 lowercase hex digits + NUL into hex[65].  Remembered for the
+ * life of the process (and so by forked children) per file identity -- device, inode,
+ * size, modification and change times --, so a file changed in place is hashed again. */
+int util_sha256_file(const char *path, char hex[65], char *err, size_t errlen);
+
+/* SHA-256 of a buffer. */
+void util_sha256(const void *data, size_t len, uint8_t out[32]);
+
+/* Read the next line of a text file into buf (newline and CR removed), counting lines in
+ * *lineno.  1 for a line, 0 at the end, -1 on a line that does not fit in buf or a read
+ * error (message "path:line: ..." in err). */
+int util_read_line(FILE *f, char *buf, size_t len, int *lineno, const char *path, char *err,
+                   size_t errlen);
+
+/* The number s (all of it, finite) into *v; 0 or -1. */
+int util_parse_double(const char *s, double *v);
+
+/* Copy the next whitespace-separated word of *p into buf (len bytes) and move *p past it;
+ * 0, or -1 if there is none or it does not fit. */
+int util_next_word(const char **p, char *buf, size_t len);
+
+/* 1 if s ends with suffix. */
+int util_ends_with(const char *s, const char *suffix);
+
+/* Monotonic wall-clock seconds. */
+double util_now(void);
+
+/* UTC time as ISO 8601 "YYYY-MM-DDTHH:MM:SSZ" into buf[21+]. */
+void util_utc_iso(char *buf, size_t len);
+
+#endif
