@@ -49,11 +49,15 @@ UI_OBJ     := $(patsubst %.c,$(B)/obj/%.o,$(UI_SRC))
 $(UI_OBJ) $(B)/obj/app/main.o: CFLAGS_ALL += $(NCURSES_CFLAGS) -Iui
 
 # ---- plugins: each folder listed here (that has sources) becomes
-#      $(B)/lib/sarec/plugins/<folder>.so
+#      $(B)/lib/sarec/plugins/<folder>.so, from its own *.c and PLUGIN_SRC_<folder>
+#      (shared sources compiled into each plugin that names them: plugins/mpk, the
+#      MessagePack reader of the two file plugins, is not a plugin itself)
 PLUGIN_LIST := plugins/plantfile plugins/lawfile plugins/turb_dryden plugins/turb_vonkarman \
                plugins/turb_conv models/typsec
 PLUGIN_DIRS := $(foreach d,$(PLUGIN_LIST),$(if $(wildcard $(d)/*.c),$(d)))
 PLUGIN_SO   := $(foreach d,$(PLUGIN_DIRS),$(B)/lib/sarec/plugins/$(notdir $(d)).so)
+PLUGIN_SRC_plantfile := plugins/mpk/mpk.c
+PLUGIN_SRC_lawfile := plugins/mpk/mpk.c
 PLUGIN_LIBS_plantfile := $(shell pkg-config --libs msgpack 2>/dev/null)
 PLUGIN_LIBS_lawfile := $(shell pkg-config --libs msgpack 2>/dev/null)
 PLUGIN_LIBS_turb_dryden := -lm
@@ -123,7 +127,8 @@ $(B)/share/sarec/plants/%.plant: models/s4t/%.desc $(wildcard models/s4t/*.desc 
 	$(Q)OPENBLAS_NUM_THREADS=1 $(PLANTGEN) $< -o $@
 
 define plugin_rule
-$(B)/lib/sarec/plugins/$(notdir $(1)).so: $(patsubst %.c,$(B)/obj/pic/%.o,$(wildcard $(1)/*.c))
+$(B)/lib/sarec/plugins/$(notdir $(1)).so: \
+  $(patsubst %.c,$(B)/obj/pic/%.o,$(wildcard $(1)/*.c) $(PLUGIN_SRC_$(notdir $(1))))
 	@mkdir -p $$(dir $$@)
 	@$$(if $$(Q),echo "  LD [so] $$@")
 	$$(Q)$$(CC) $$(OPT) $$(EXTRA_CFLAGS) -shared -o $$@ $$^ $$(PLUGIN_LIBS_$(notdir $(1))) $$(EXTRA_LDFLAGS)

@@ -3,6 +3,7 @@
 #include "fz.h"
 
 #include "../../plugins/lawfile/lawfile.c"
+#include "../../plugins/mpk/mpk.c" /* compiled into the plugin (PLUGIN_SRC_lawfile) */
 
 static void fz_log(void *ctx, int level, const char *msg) { (void)ctx, (void)level, (void)msg; }
 

@@ -3,6 +3,7 @@
 #include "fz.h"
 
 #include "../../plugins/plantfile/plantfile.c"
+#include "../../plugins/mpk/mpk.c" /* compiled into the plugin (PLUGIN_SRC_plantfile) */
 
 static void fz_log(void *ctx, int level, const char *msg) { (void)ctx, (void)level, (void)msg; }
 
