@@ -31,8 +31,8 @@ from scipy import optimize, signal
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(HERE, "..", "tools"))
-import lawset  # noqa: E402
 import sarec_cl as cl  # noqa: E402
+import sarecfiles  # noqa: E402
 
 WW = 2 * np.pi * 1.0
 DESIGNER, VERSION, POC = "Sarec", "v1", "sarec laws/design.py"
@@ -246,9 +246,9 @@ def margins(ctx, law, mach, q):
 
 def write(outdir, function, mach, q, law, p, info, method, ctx, tag):
     states = [f"f{i + 1}" for i in range(law.A.shape[0])]
-    name = lawset.law_name(DESIGNER, function, "B", mach, q, VERSION)
+    name = sarecfiles.law_name(DESIGNER, function, "B", mach, q, VERSION)
     if tag:
-        name = lawset.law_name(DESIGNER, function, "B", mach, q, VERSION + tag)
+        name = sarecfiles.law_name(DESIGNER, function, "B", mach, q, VERSION + tag)
     desc = {s: f"{s} feedback accelerometer" for s in law.sensors}
     sensors = [dict(name=s, unit="g", sign=ctx.P.d["outputs"][ctx.P.outputs.index(s)]["sign"],
                     description=desc[s]) for s in law.sensors]
@@ -259,11 +259,11 @@ def write(outdir, function, mach, q, law, p, info, method, ctx, tag):
              f"q {q} psf; band-pass {p['wc'] / 2 / np.pi:.3f} Hz zeta {p['zc']:.3f}.")
     import textwrap
     notes = textwrap.fill(notes, 150)
-    text = lawset.text_form(designer=DESIGNER, function=function, configuration="B",
-                            design_mach=mach, design_q_psf=q, version=name.rsplit("_", 1)[1],
-                            poc=POC, release_date=RELEASE, standard="S4T", states=states,
-                            sensors=sensors, controls=controls, A=law.A, B=law.B, C=law.C,
-                            D=law.D, notes=notes, name=name)
+    text = sarecfiles.text_form(designer=DESIGNER, function=function, configuration="B",
+                                design_mach=mach, design_q_psf=q, version=name.rsplit("_", 1)[1],
+                                poc=POC, release_date=RELEASE, standard="S4T", states=states,
+                                sensors=sensors, controls=controls, A=law.A, B=law.B, C=law.C,
+                                D=law.D, notes=notes, name=name)
     with open(os.path.join(outdir, name + ".txt"), "w") as f:
         f.write(text)
     lines = [f"# {name}", "", f"Function {function}, configuration B (Ballasted), design point "

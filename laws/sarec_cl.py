@@ -21,7 +21,7 @@ from scipy import signal
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tools"))
-import plantset  # noqa: E402
+import sarecfiles  # noqa: E402
 
 SUBSTEPS = 10
 
@@ -70,10 +70,10 @@ def act_map(p, h, how="rk4"):
 
 
 class Plant:
-    """A plant set read with tools/plantset.py; models interpolated as ps_model_at does."""
+    """A plant set read with tools/sarecfiles.py; models interpolated as ps_model_at does."""
 
     def __init__(self, path):
-        d = plantset.read_plant(path)
+        d = sarecfiles.read_plant(path)
         self.d = d
         self.mach, self.q = d["mach"], d["q_psf"]
         self.inputs = [c["name"] for c in d["inputs"]]
@@ -119,8 +119,7 @@ class Law:
 
     @staticmethod
     def from_file(path):
-        import lawset
-        d = lawset.read_law(path)
+        d = sarecfiles.read_law(path)
         for c in d["sensors"]:
             if c["unit"] != "g":
                 raise ValueError(f"{path}: sensor {c['name']} not in g")

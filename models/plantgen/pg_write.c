@@ -1,7 +1,7 @@
 /*
  * pg_write.c -- the `.plant` writer of sarec-plantgen (msgpack-c).
  *
- * Writes one MessagePack map in the format of tools/plantset.py (format "sarec-plant",
+ * Writes one MessagePack map in the format of tools/sarecfiles.py (format "sarec-plant",
  * format_version 1): the string fields, the grid, the state names, the channel tables and
  * one {A, B, C, D} map per grid point (index im*n_q + iq), each matrix a bin of
  * little-endian float64, row-major.  No "created" field: the bytes depend only on the

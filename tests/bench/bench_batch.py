@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-import lawset
+import sarecfiles
 import sarectest as st
 
 build = os.environ.get("SAREC_BUILD") or os.path.join(os.path.dirname(os.path.abspath(st.SAREC)), "..")
@@ -38,7 +38,7 @@ def first_accel(stdname):
 
 name, unit, sign = first_accel(std)
 for tag, gain in (("a", 0.002), ("b", -0.001)):
-    text = lawset.text_form(
+    text = sarecfiles.text_form(
         designer="Bench", function="FSS", configuration="B", design_mach=0.8, design_q_psf=40.0,
         version="v1", poc="bench", release_date="2026-12-15", standard=std, states=["x1"],
         sensors=[dict(name=name, unit=unit, sign=sign, description="")],

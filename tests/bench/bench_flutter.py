@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 real = os.path.join(os.path.dirname(os.path.abspath(st.SAREC)), "../share/sarec/plants/s4t-ballasted.plant")
@@ -31,8 +31,9 @@ else:
             z = zetas.copy()
             z[10] = 0.03 - 0.0001 * qq * (1 + im)        # flutter between 50 and 300 psf
             models.append((T @ st.modal_A(freqs * (1 + 0.0005 * qq), z) @ Ti, B, C, D))
-    plantset.write_plant(path, "flutter_bench", "synthetic", "nobody", "bench", "S4T", mach, q,
-                         [f"x{i}" for i in range(120)], st.S4T_HT_INPUTS, outs, models, binary=True)
+    sarecfiles.write_plant(path, "flutter_bench", "synthetic", "nobody", "bench", "S4T", mach, q,
+                           [f"x{i}" for i in range(120)], st.S4T_HT_INPUTS, outs, models,
+                           binary=True)
 
 
 def once():

@@ -13,7 +13,7 @@ import h5py
 import numpy as np
 from scipy import signal
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 std = os.path.join(os.environ.get("SAREC_TOP", os.path.dirname(st.SAREC) + "/../.."),
@@ -71,7 +71,6 @@ print(f"sarec / scipy speed ratio: {t_scipy / t_sarec:.1f}x")
 # ---- closed loop: the same plant, SYS1 and SYS2 of 40 states each on the 18 feedback
 # sensors and 3 surfaces, all three turbulence models on (Dryden to the plant), the loop
 # closed from the start and SYS2 selected at 15 s.
-import lawset  # noqa: E402
 
 fb = [r for r in rows if r[1] == "ACCEL" and r[4] == "fb"]
 assert len(fb) == 18, len(fb)
@@ -88,14 +87,14 @@ def bench_law(path, seed, function):
         Al[2 * i + 1, 2 * i] = -w * w
         Al[2 * i + 1, 2 * i + 1] = -2 * 0.5 * w
     Al += 0.1 * g.normal(size=(nl, nl))
-    text = lawset.text_form(designer="Bench", function=function, configuration="B",
-                            design_mach=0.95, design_q_psf=50, version="v1", poc="bench",
-                            release_date="2026-12-15", standard="S4T",
-                            states=[f"x{i + 1}" for i in range(nl)],
-                            sensors=[dict(name=r[0], unit=r[2], sign=r[3]) for r in fb],
-                            controls=[dict(name=r[0], unit=r[2], sign=r[3]) for r in ctl],
-                            A=Al, B=1e-3 * g.normal(size=(nl, 18)),
-                            C=1e-3 * g.normal(size=(3, nl)), D=np.zeros((3, 18)))
+    text = sarecfiles.text_form(designer="Bench", function=function, configuration="B",
+                                design_mach=0.95, design_q_psf=50, version="v1", poc="bench",
+                                release_date="2026-12-15", standard="S4T",
+                                states=[f"x{i + 1}" for i in range(nl)],
+                                sensors=[dict(name=r[0], unit=r[2], sign=r[3]) for r in fb],
+                                controls=[dict(name=r[0], unit=r[2], sign=r[3]) for r in ctl],
+                                A=Al, B=1e-3 * g.normal(size=(nl, 18)),
+                                C=1e-3 * g.normal(size=(3, nl)), D=np.zeros((3, 18)))
     with open(path + ".txt", "w") as fh:
         fh.write(text)
     st.run("law", "pack", path + ".txt", "-o", path)

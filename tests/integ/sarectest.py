@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 
-import plantset
+import sarecfiles
 
 SAREC = os.environ.get("SAREC", "build/bin/sarec")
 
@@ -68,7 +68,7 @@ def random_plant(path, freqs_hz, zetas, inputs, outputs, seed=1, mach=(0.5,), q=
         for iq in range(len(q)):
             f = np.asarray(freqs_hz) * (1 + (0.001 * q[iq] if scale_q else 0)) * (1 + 0.1 * im)
             models.append((modal_A(f, zetas), B.copy(), C.copy(), D.copy()))
-    plantset.write_plant(path, "test_modal", "integration test plant", "nobody", "test", "S4T",
+    sarecfiles.write_plant(path, "test_modal", "integration test plant", "nobody", "test", "S4T",
                          list(mach), list(q), [f"x{i}" for i in range(n)], inputs, outputs, models,
                          binary=binary)
     return models
@@ -78,7 +78,6 @@ def typsec_law(path, function, version, A, B, C, D, poc="T. Ester, tests"):
     """Write, as text at path, a control law for the example plant typsec: sensors TSTEZ
     (g, up) and TSLEZ (ft/s^2, down), control FLAPCMD (rad, trailing edge up) -- units
     and signs the host must convert to the standard's g/up and deg/ted."""
-    import lawset
     meta = dict(designer="Test", function=function, configuration="B", design_mach=0.5,
                 design_q_psf=40.0, version=version, poc=poc, release_date="2026-12-15",
                 standard="typsec")
@@ -86,5 +85,5 @@ def typsec_law(path, function, version, A, B, C, D, poc="T. Ester, tests"):
                dict(name="TSLEZ", unit="ft/s^2", sign="down", description="leading edge")]
     controls = [dict(name="FLAPCMD", unit="rad", sign="teu", description="flap")]
     with open(path, "w") as fh:
-        fh.write(lawset.text_form(**meta, states=[f"x{i + 1}" for i in range(len(A))],
+        fh.write(sarecfiles.text_form(**meta, states=[f"x{i + 1}" for i in range(len(A))],
                                   sensors=sensors, controls=controls, A=A, B=B, C=C, D=D))

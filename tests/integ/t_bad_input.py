@@ -35,7 +35,7 @@ expect_fail(run + ["text.plant"], ["text.plant"], out="x.h5")
 expect_fail(run + ["missing.plant"], ["missing.plant", "No such file"], out="x.h5")
 
 # NaN in a matrix and inconsistent dimensions, written with the real writer then corrupted
-# (plantset.write_plant refuses both, so the file is edited at the MessagePack level)
+# (sarecfiles.write_plant refuses both, so the file is edited at the MessagePack level)
 doc = msgpack.unpackb(raw)
 doc["models"][2]["A"][3] = float("nan")
 open("nan.plant", "wb").write(msgpack.packb(doc))

@@ -1,6 +1,6 @@
 """Bad control laws given to `sarec run --law1/--law2`: each is refused before the run
 starts with one line naming the law file and the field, exit 1, and no record written
-(an existing record stays as it was).  The laws are written directly with lawset.py's
+(an existing record stays as it was).  The laws are written directly with sarecfiles.py's
 MessagePack writer (not through `sarec law pack`, which would refuse them first)."""
 import os
 
@@ -8,7 +8,7 @@ import h5py
 import msgpack
 import numpy as np
 
-import lawset
+import sarecfiles
 import sarectest as st
 
 PLANT = os.path.join(os.environ["SAREC_BUILD"], "lib/sarec/plugins/typsec.so")
@@ -22,9 +22,9 @@ CTL = [dict(name="FLAPCMD", unit="deg", sign="ted")]
 def law(path, n=2, sensors=SENS, controls=CTL, A=None, standard="typsec"):
     m = dict(META, standard=standard)
     A = -10.0 * np.eye(n) if A is None else A
-    lawset.write_law(path, **m, states=[f"x{i}" for i in range(n)], sensors=sensors,
-                     controls=controls, A=A, B=np.ones((n, len(sensors))),
-                     C=np.ones((len(controls), n)), D=np.zeros((len(controls), len(sensors))))
+    sarecfiles.write_law(path, **m, states=[f"x{i}" for i in range(n)], sensors=sensors,
+                         controls=controls, A=A, B=np.ones((n, len(sensors))),
+                         C=np.ones((len(controls), n)), D=np.zeros((len(controls), len(sensors))))
 
 
 law("good.law")
@@ -36,7 +36,7 @@ with open("trunc.law", "wb") as f:
     f.write(open("good.law", "rb").read()[:-7])
 law("big.law", n=41)
 doc = msgpack.unpackb(open("good.law", "rb").read(), raw=False)
-doc["A"] = [-10.0, float("nan"), 0.0, -10.0]           # lawset.py refuses NaN itself
+doc["A"] = [-10.0, float("nan"), 0.0, -10.0]           # sarecfiles.py refuses NaN itself
 open("nan.law", "wb").write(msgpack.packb(doc, use_bin_type=True))
 law("sensor.law", sensors=[dict(name="TSLIFT", unit="lbf", sign="up")])
 law("unknown.law", sensors=[dict(name="XYZZ", unit="g", sign="up")])

@@ -27,7 +27,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 PI = np.pi
@@ -106,10 +106,10 @@ rng = np.random.default_rng(7)
 B, C, D = rng.normal(size=(4, 3)), rng.normal(size=(1, 4)), np.zeros((1, 3))
 B[:2] = 0
 grid = {(im, iq): section_A(M, q) for im, M in enumerate(MACH) for iq, q in enumerate(Q)}
-plantset.write_plant("sec.plant", "section", "t_flutter quasi-steady section", "nobody", "test",
-                     "S4T", MACH, Q, ["h", "theta", "hdot", "thetadot"], st.S4T_HT_INPUTS, outs,
-                     [(grid[im, iq], B, C, D) for im in range(2) for iq in range(len(Q))],
-                     binary=True)
+sarecfiles.write_plant("sec.plant", "section", "t_flutter quasi-steady section", "nobody", "test",
+                       "S4T", MACH, Q, ["h", "theta", "hdot", "thetadot"], st.S4T_HT_INPUTS, outs,
+                       [(grid[im, iq], B, C, D) for im in range(2) for iq in range(len(Q))],
+                       binary=True)
 ref = rows(st.run("flutter", "sec.plant", "--csv").stdout)
 grd = rows(st.run("flutter", "sec.plant", "--csv", "--no-refine").stdout)
 assert [float(r["mach"]) for r in ref] == MACH and len(grd) == 2
@@ -210,10 +210,10 @@ def lam(f, z):
 
 
 QX = np.arange(0.0, 101.0, 5.0)
-plantset.write_plant("cross.plant", "cross", "frequency crossing", "nobody", "test", "S4T", [0.5],
-                     QX, [f"x{i}" for i in range(5)], st.S4T_HT_INPUTS, outs,
-                     [(cross_A(q), rng.normal(size=(5, 3)), rng.normal(size=(1, 5)), np.zeros((1, 3)))
-                      for q in QX], binary=False)
+sarecfiles.write_plant("cross.plant", "cross", "frequency crossing", "nobody", "test", "S4T", [0.5],
+                       QX, [f"x{i}" for i in range(5)], st.S4T_HT_INPUTS, outs,
+                       [(cross_A(q), rng.normal(size=(5, 3)), rng.normal(size=(1, 5)),
+                         np.zeros((1, 3))) for q in QX], binary=False)
 p, by_q = locus("cross.plant", 0.5, "--plot", "cross.svg")
 first = {r["mode"]: complex(float(r["re"]), float(r["im"])) for r in by_q[0.0]}
 m1 = next(m for m, l in first.items() if abs(l - lam(5.0, 0.02)) < 1e-6)

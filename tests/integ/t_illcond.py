@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 outs = [st.chan("FB4Z", "g", "up", "ACCEL")]
@@ -15,9 +15,9 @@ A[1, 0] = -1e200
 B = np.array([[0, 0, 0], [1, 0, 0.0]])
 C = np.array([[1.0, 0]])
 D = np.zeros((1, 3))
-plantset.write_plant("huge.plant", "huge", "ill-conditioned test plant", "nobody", "test", "S4T",
-                     [0.5], [0.0, 100.0], ["x0", "x1"], st.S4T_HT_INPUTS, outs,
-                     [(A, B, C, D), (st.modal_A([4.0], [0.02]), B, C, D)])
+sarecfiles.write_plant("huge.plant", "huge", "ill-conditioned test plant", "nobody", "test", "S4T",
+                       [0.5], [0.0, 100.0], ["x0", "x1"], st.S4T_HT_INPUTS, outs,
+                       [(A, B, C, D), (st.modal_A([4.0], [0.02]), B, C, D)])
 for extra in (["--point", "0,0"], ["--mach", "0.5", "--q", "50"]):
     p = st.run("run", "--set", "act=ideal", "--plant", "huge.plant", *extra, "--duration", "0.2",
                "--out", "x.h5", check=False)

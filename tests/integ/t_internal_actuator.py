@@ -10,7 +10,7 @@ exact function of what the host fed in:  FB1Z = d1 * HTCMD_plant,  FB2Z = d2 * N
 import h5py
 import numpy as np
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 DEG = np.pi / 180
@@ -22,8 +22,8 @@ A = -50.0 * np.eye(2)
 B = np.zeros((2, 2))
 C = np.zeros((2, 2))
 D = np.array([[d1, 0.0], [0.0, d2]])
-plantset.write_plant("int.plant", "internal", "CMD and NOISE inputs", "tests", "test", "S4T",
-                     [0.5], [0.0, 100.0], ["x0", "x1"], ins, outs, [(A, B, C, D)] * 2)
+sarecfiles.write_plant("int.plant", "internal", "CMD and NOISE inputs", "tests", "test", "S4T",
+                       [0.5], [0.0, 100.0], ["x0", "x1"], ins, outs, [(A, B, C, D)] * 2)
 
 st.run("run", "--plant", "int.plant", "--point", "0,0", "--duration", "2", "--excite",
        "sine:HT:5:3", "--turb", "dryden", "--out", "int.h5")

@@ -13,7 +13,7 @@ import os
 import h5py
 import numpy as np
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 MACH, Q = (0.6, 0.8), (0.0, 50.0, 100.0)
@@ -63,7 +63,7 @@ def write(path, T=None):
                 Ti = np.linalg.inv(T)
                 A, B, C = T @ A @ Ti, T @ B, C @ Ti
             models.append((A, B, C, D))
-    plantset.write_plant(path, "basis_test", "integration test plant", "nobody", "test", "S4T",
+    sarecfiles.write_plant(path, "basis_test", "integration test plant", "nobody", "test", "S4T",
                          MACH, Q, STATES, INPUTS, OUTPUTS, models)
 
 

@@ -10,7 +10,7 @@ import os
 
 import numpy as np
 
-import lawset
+import sarecfiles
 import sarectest as st
 
 PLANT = os.path.join(os.environ["SAREC_BUILD"], "lib/sarec/plugins/typsec.so")
@@ -40,15 +40,15 @@ def law_mats(f_roll=None, zeta=0.7):
 
 def write(path, **kw):
     A, B, C, D = law_mats(**kw)
-    lawset.write_law(path, **META, states=[f"x{i}" for i in range(len(A))], sensors=SENS,
-                     controls=CTL, A=A, B=B, C=C, D=D)
+    sarecfiles.write_law(path, **META, states=[f"x{i}" for i in range(len(A))], sensors=SENS,
+                         controls=CTL, A=A, B=B, C=C, D=D)
 
 
 def text(path, **kw):
     A, B, C, D = law_mats(**kw)
     with open(path, "w") as fh:
-        fh.write(lawset.text_form(**META, states=[f"x{i}" for i in range(len(A))],
-                                  sensors=SENS, controls=CTL, A=A, B=B, C=C, D=D))
+        fh.write(sarecfiles.text_form(**META, states=[f"x{i}" for i in range(len(A))],
+                                      sensors=SENS, controls=CTL, A=A, B=B, C=C, D=D))
 
 
 def run(law, *extra, out="r.h5"):
@@ -93,15 +93,15 @@ write("r600.law", f_roll=600.0, zeta=0.05)
 refused(run("r600.law"), "r600.law", "(600 Hz)", "Nyquist frequency 500 Hz")
 A, B, C, D = law_mats()
 A = np.block([[A, np.zeros((2, 1))], [np.zeros((1, 2)), np.array([[-4000.0]])]])
-lawset.write_law("real.law", **META, states=["x0", "x1", "x2"], sensors=SENS, controls=CTL,
-                 A=A, B=np.vstack([B, [[4000.0]]]), C=np.hstack([C, [[1e-3]]]), D=D)
+sarecfiles.write_law("real.law", **META, states=["x0", "x1", "x2"], sensors=SENS, controls=CTL,
+                     A=A, B=np.vstack([B, [[4000.0]]]), C=np.hstack([C, [[1e-3]]]), D=D)
 refused(run("real.law"), "real.law", "(636.6 Hz)", "Nyquist frequency 500 Hz")
 
 # ---- an ill-conditioned Tustin map with slow poles (-10, -20 rad/s): A is so far from
 # normal that I - (h/2) A has rcond ~ 1e-17
-lawset.write_law("illc.law", **META, states=["x0", "x1"], sensors=SENS, controls=CTL,
-                 A=np.array([[-10.0, 1e12], [0.0, -20.0]]), B=np.array([[0.0], [1.0]]),
-                 C=np.array([[0.0, 0.1]]), D=np.zeros((1, 1)))
+sarecfiles.write_law("illc.law", **META, states=["x0", "x1"], sensors=SENS, controls=CTL,
+                     A=np.array([[-10.0, 1e12], [0.0, -20.0]]), B=np.array([[0.0], [1.0]]),
+                     C=np.array([[0.0, 0.1]]), D=np.zeros((1, 1)))
 refused(run("illc.law"), "illc.law: field 'A'", "ill-conditioned", "rcond")
 
 # ---- the same check in `sarec law pack` (at its --rate, 1000 by default) and `law show`
@@ -119,9 +119,9 @@ st.run("law", "show", "p130.law", "--rate", "2000")
 # ---- and in the closed-loop analyses (S4T law: NIBAFTZ -> HTCMD, 130 Hz roll-off)
 s4t = dict(META, standard="S4T", design_mach=0.95, design_q_psf=55.0)
 A, B, C, D = law_mats(f_roll=130.0)
-lawset.write_law("s4t130.law", **s4t, states=[f"x{i}" for i in range(4)],
-                 sensors=[dict(name="NIBAFTZ", unit="g", sign="up")],
-                 controls=[dict(name="HTCMD", unit="deg", sign="ted")], A=A, B=B, C=C, D=D)
+sarecfiles.write_law("s4t130.law", **s4t, states=[f"x{i}" for i in range(4)],
+                     sensors=[dict(name="NIBAFTZ", unit="g", sign="up")],
+                     controls=[dict(name="HTCMD", unit="deg", sign="ted")], A=A, B=B, C=C, D=D)
 for cmd in (["stability", S4T, "--law", "s4t130.law", "--mach", 0.95],
             ["sigma", S4T, "--law", "s4t130.law", "--mach", 0.95, "--q", 30]):
     refused(st.run(*cmd, check=False), "s4t130.law", "130 Hz", "Nyquist frequency 500 Hz")

@@ -12,7 +12,7 @@ import subprocess
 import numpy as np
 from scipy import signal
 
-import lawset
+import sarecfiles
 import sarectest as st
 
 TOP = os.environ.get("SAREC_TOP", ".")
@@ -48,7 +48,7 @@ meta = dict(designer="Test", function="GLA", configuration="B", design_mach=0.8,
             design_q_psf=120.0, version="v3", poc="T. Ester, tests/integ",
             release_date="2026-02-28", standard="S4T")
 
-text = lawset.text_form(**meta, states=[f"x{i + 1}" for i in range(n)], sensors=sensors,
+text = sarecfiles.text_form(**meta, states=[f"x{i + 1}" for i in range(n)], sensors=sensors,
                         controls=controls, A=A, B=B, C=C, D=D,
                         notes="integration test law\nsecond line of notes")
 with open("law.txt", "w") as fh:
@@ -59,14 +59,14 @@ name = "TestGLA_B_m080q120_v3"
 assert name in out
 
 # the packed file holds exactly what the text says (%.17g round trip)
-d = lawset.read_law("t.law")
+d = sarecfiles.read_law("t.law")
 assert d["name"] == name and d["standard"] == "S4T" and d["states"][0] == "x1"
 for k, m in zip("ABCD", (A, B, C, D)):
     assert np.array_equal(d[k], m), k
 
 # ---- sarec's padded discrete standard form
 show = st.run("law", "show", "t.law", "--rate", RATE, "--csv").stdout
-smeta, chans, mats = lawset.parse_show_csv(show)
+smeta, chans, mats = sarecfiles.parse_show_csv(show)
 assert smeta["name"] == name and smeta["standard"] == "S4T", smeta
 assert float(smeta["h"]) == H and int(smeta["states"]) == n
 assert set(mats) == {"Ad", "Bd", "Cd", "Dd"}
@@ -137,16 +137,16 @@ assert max(low) < 2e-3
 
 # ---- the same law packed with bin matrices shows the same numbers; `sarec info` shows it
 st.run("law", "pack", "law.txt", "-o", "tb.law", "--binary")
-_, _, mats_b = lawset.parse_show_csv(st.run("law", "show", "tb.law", "--rate", RATE,
+_, _, mats_b = sarecfiles.parse_show_csv(st.run("law", "show", "tb.law", "--rate", RATE,
                                             "--csv").stdout)
 for k in mats:
     assert np.array_equal(mats[k], mats_b[k]), k
 info = st.run("info", "--csv", "t.law").stdout
-imeta, ichans, imats = lawset.parse_show_csv(info)
+imeta, ichans, imats = sarecfiles.parse_show_csv(info)
 assert imeta["name"] == name and not imats and ichans == chans
 assert "NIBAFTZ" in st.run("info", "t.law").stdout
 os.rename("tb.law", "tb.bin")                      # found by content without the suffix
-assert lawset.parse_show_csv(st.run("info", "--csv", "tb.bin").stdout)[0]["name"] == name
+assert sarecfiles.parse_show_csv(st.run("info", "--csv", "tb.bin").stdout)[0]["name"] == name
 
 # ---- refusals: exit 1 with FILE:LINE for a bad text, exit 2 for bad usage
 bad = text.replace("design_mach 0.8", "design_mach 0.85")

@@ -17,7 +17,7 @@ import re
 import h5py
 import numpy as np
 
-import lawset
+import sarecfiles
 import sarectest as st
 import t_stability as ts
 
@@ -26,8 +26,8 @@ print(len(laws), "shipped laws:", ", ".join(d["name"] for _, d in laws))
 assert len(laws) >= 7
 names = set()
 for path, d in laws:
-    lawset.check_name(d["name"], d["designer"], d["function"], d["configuration"],
-                      d["design_mach"], d["design_q_psf"], d["version"])
+    sarecfiles.check_name(d["name"], d["designer"], d["function"], d["configuration"],
+                          d["design_mach"], d["design_q_psf"], d["version"])
     assert d["configuration"] == "B" and d["standard"] == "S4T" and d["function"] in (
         "FSS", "GLA", "RQE")
     for k in ("poc", "release_date", "notes", "designer", "version"):

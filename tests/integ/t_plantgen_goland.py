@@ -20,7 +20,7 @@ import scipy.linalg
 
 TOP = os.environ.get("SAREC_TOP", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(TOP, "tools"))
-import plantset  # noqa: E402
+import sarecfiles  # noqa: E402
 
 BUILD = os.environ.get("SAREC_BUILD", os.path.join(TOP, "build"))
 GEN = os.path.join(BUILD, "bin", "sarec-plantgen")
@@ -42,7 +42,7 @@ def close(got, want, tol, what):
 
 
 def flutter(path):
-    d = plantset.read_plant(path)
+    d = sarecfiles.read_plant(path)
     U = np.sqrt(2 * d["q_psf"] * 47.880259 / RHO)
     prev = None
     for k, (A, _, _, _) in enumerate(d["models"]):

@@ -20,7 +20,7 @@ import numpy as np
 
 TOP = os.environ.get("SAREC_TOP", os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(TOP, "tools"))
-import plantset  # noqa: E402
+import sarecfiles  # noqa: E402
 
 BUILD = os.environ.get("SAREC_BUILD", os.path.join(TOP, "build"))
 SAREC = os.path.join(BUILD, "bin", "sarec")
@@ -64,7 +64,7 @@ def gain(d, im, iq, inp, outs, f=2.0):
 
 
 def main():
-    sets = {k: plantset.read_plant(os.path.join(PLANTS, f"s4t-{k}.plant"))
+    sets = {k: sarecfiles.read_plant(os.path.join(PLANTS, f"s4t-{k}.plant"))
             for k in ("nominal", "ballasted", "alt")}
     for k, d in sets.items():
         groups = [c["group"] for c in d["outputs"]]

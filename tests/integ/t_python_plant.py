@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 from scipy import signal
 
-import plantset
+import sarecfiles
 import sarectest as st
 
 G0 = 9.80665
@@ -26,7 +26,7 @@ out_factor = np.array([-1 / G0, -FT / G0, 1e6])   # m/s^2 down -> g up; ft/s^2 u
 for binary in (False, True):
     models = st.random_plant("p.plant", [3.0, 9.0], [0.03, 0.04], ins, outs, seed=7,
                              binary=binary)
-    back = plantset.read_plant("p.plant")
+    back = sarecfiles.read_plant("p.plant")
     assert np.array_equal(back["models"][1][0], models[1][0])
     info = st.run("info", "--csv", "p.plant").stdout
     table = info.split("\n\n")[-1]

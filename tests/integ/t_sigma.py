@@ -9,7 +9,7 @@ import io
 
 import numpy as np
 
-import plantset
+import sarecfiles
 import sarectest as st
 import t_stability as ts
 
@@ -21,7 +21,7 @@ def sigma(path, q, at, fmin, fmax, n):
     return (np.array([float(x[k]) for x in r]) for k in ("freq_hz", "sigma_min", "sigma_max"))
 
 
-pl = plantset.read_plant(ts.PLANT)
+pl = sarecfiles.read_plant(ts.PLANT)
 qf = ts.flutter_q(0.95)
 q = 0.9 * qf
 cases = [ts.siso_fss(0.95)] + ts.shipped(lambda d: len(d["controls"]) > 1 or len(d["sensors"]) > 2)

@@ -1,5 +1,5 @@
 """t_stability.py -- `sarec stability` against an independent construction of the same
-discrete closed loop in numpy/scipy, built here from the plant matrices (tools/plantset.py):
+discrete closed loop in numpy/scipy, built here from the plant matrices (tools/sarecfiles.py):
 
   * plant: the RK4 map Phi, Gamma of one step (plant.h), model interpolated in q;
   * actuators: the 3rd-order linear part as the 10 RK4 substeps per sample the simulation
@@ -26,8 +26,7 @@ import sys
 import numpy as np
 from scipy import signal
 
-import lawset
-import plantset
+import sarecfiles
 import sarectest as st
 
 B = os.environ.get("SAREC_BUILD", "build")
@@ -155,7 +154,7 @@ def shipped(pred):
     """The shipped .law files whose read_law dict satisfies pred."""
     laws = sorted(glob.glob(os.path.join(B, "share/sarec/laws/*.law")))
     assert laws, "no shipped laws in build/share/sarec/laws"
-    return [(p, d) for p in laws for d in [lawset.read_law(p)] if pred(d)]
+    return [(p, d) for p in laws for d in [sarecfiles.read_law(p)] if pred(d)]
 
 
 def siso_fss(mach):
@@ -170,7 +169,7 @@ def rows(out):
 
 
 def main():
-    pl = plantset.read_plant(PLANT)
+    pl = sarecfiles.read_plant(PLANT)
     qf = flutter_q(0.95)
     print(f"open-loop flutter q at M 0.95: {qf:.3f} psf")
     path, law = siso_fss(0.95)
@@ -261,9 +260,9 @@ def sim_growth():
             dict(name="TSLEZ", unit="ft/s^2", sign="down", description="le")]
     ctl = [dict(name="FLAPCMD", unit="rad", sign="teu", description="flap")]
     with open("ty1.txt", "w") as f:
-        f.write(lawset.text_form(**meta, states=["x1", "x2"], sensors=sens, controls=ctl,
-                                 A=[[-60.0, 0.0], [1.0, -25.0]], B=[[60.0, -2.0], [0.0, 0.0]],
-                                 C=[[0.002, 0.01]], D=[[0.0, 0.0]]))
+        f.write(sarecfiles.text_form(**meta, states=["x1", "x2"], sensors=sens, controls=ctl,
+                                     A=[[-60.0, 0.0], [1.0, -25.0]], B=[[60.0, -2.0], [0.0, 0.0]],
+                                     C=[[0.002, 0.01]], D=[[0.0, 0.0]]))
     st.run("law", "pack", "ty1.txt", "-o", "ty1.law", "--force")
     r = rows(st.run("stability", ty, "--law", "ty1.law", "--mach", 0.5, "--q-from", 40,
                     "--q-to", 40, "--q-step", 1, "--csv").stdout)[0]
@@ -292,7 +291,7 @@ def write_text(path, law, **over):
              A=law["A"], B=law["B"], C=law["C"], D=law["D"])
     d.update(over)
     with open(path, "w") as f:
-        f.write(lawset.text_form(**d))
+        f.write(sarecfiles.text_form(**d))
 
 
 def bad_input(path, law):

@@ -1,7 +1,7 @@
 /*
  * test_plantfile.c -- the .plant reader (build/lib/sarec/plugins/plantfile.so), loaded
  * with dlopen from $SAREC_BUILD (default "build").  Plant sets are written here with
- * msgpack-c's packer; the Python writer (tools/plantset.py, run with /usr/bin/python3
+ * msgpack-c's packer; the Python writer (tools/sarecfiles.py, run with /usr/bin/python3
  * from the repository root) is checked too when it and its modules are there.
  */
 #include "sarec_plugin.h"
@@ -662,12 +662,12 @@ static void test_mutations(void **state)
     }
 }
 
-/* tools/plantset.py --selftest-write (both encodings) read back through the plugin. */
+/* tools/sarecfiles.py --selftest-write (both encodings) read back through the plugin. */
 static void test_python_writer(void **state)
 {
-    if (access("/usr/bin/python3", X_OK) != 0 || access("tools/plantset.py", R_OK) != 0 ||
+    if (access("/usr/bin/python3", X_OK) != 0 || access("tools/sarecfiles.py", R_OK) != 0 ||
         system("/usr/bin/python3 -c 'import msgpack, numpy' >/dev/null 2>&1") != 0) {
-        print_message("    /usr/bin/python3 with msgpack and numpy, or tools/plantset.py, "
+        print_message("    /usr/bin/python3 with msgpack and numpy, or tools/sarecfiles.py, "
                       "missing: skipped\n");
         skip();
     }
@@ -679,7 +679,7 @@ static void test_python_writer(void **state)
         void *inst;
         int rows[4] = {4, 4, 3, 3}, cols[4] = {4, 2, 4, 2};
 
-        snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/plantset.py --selftest-write '%s'%s",
+        snprintf(cmd, sizeof cmd, "/usr/bin/python3 tools/sarecfiles.py --selftest-write '%s'%s",
                  path, bin ? " --binary" : "");
         assert_int_equal(system(cmd), 0);
         inst = open_ok(path);
