@@ -561,48 +561,47 @@ static int drain_stderr(tui *t, int rd)
     return got;
 }
 
-int tui_main(int argc, char **argv)
+/* The configuration from the command line (over the defaults) and the pace; 0 to go on,
+ * 1 after --help, -1 on bad usage (message printed). */
+static int parse_args(tui *t, int argc, char **argv, ss_conf *conf, double *pace)
 {
-    static tui T;
-    tui *t = &T;
     char err[UTIL_ERRLEN] = "";
-    ss_conf conf;
-    double pace = 1;
-    default_conf(&conf, t->note, sizeof t->note);
-    if (argc > 1) {
-        ro_opts o;
-        int rc = ro_parse(&o, argc, argv, err, sizeof err);
-        if (rc == 1) {
-            printf("usage: sarec [tui [run options]]\n\n");
-            ro_usage(stdout);
-            return 0;
-        }
-        if (rc < 0 || ss_conf_merge(&conf, &o, err, sizeof err)) {
-            fprintf(stderr, "sarec tui: %s\n", err);
-            return 2;
-        }
-        if ((o.given & RO_PLANT) && !(o.given & (RO_MACH | RO_Q | RO_POINT))) {
-            fprintf(stderr, "sarec tui: give the flight condition with --plant (--mach M --q Q or --point IM,IQ)\n");
-            return 2;
-        }
-        if (o.given & RO_PLANT) {
-            /* the default laws are for the default plant: another plant starts with only
-             * the laws given with it */
-            t->note[0] = 0;
-            if (!(o.given & RO_LAW1))
-                conf.law[0][0] = 0;
-            if (!(o.given & RO_LAW2))
-                conf.law[1][0] = 0;
-        }
-        if (o.given & RO_PACE)
-            pace = o.cfg.pace;
+    ro_opts o;
+    int rc = ro_parse(&o, argc, argv, err, sizeof err);
+    if (rc == 1) {
+        printf("usage: sarec [tui [run options]]\n\n");
+        ro_usage(stdout);
+        return 1;
     }
-    if (!isatty(0) || !isatty(1)) {
-        fprintf(stderr, "sarec: the terminal interface needs a terminal ('sarec run' runs headless)\n");
-        return 2;
+    if (rc < 0 || ss_conf_merge(conf, &o, err, sizeof err)) {
+        fprintf(stderr, "sarec tui: %s\n", err);
+        return -1;
     }
-    if (ss_init(&t->s, &conf, pace, err, sizeof err)) {
-        if (argc > 1) {
+    if ((o.given & RO_PLANT) && !(o.given & (RO_MACH | RO_Q | RO_POINT))) {
+        fprintf(stderr, "sarec tui: give the flight condition with --plant (--mach M --q Q or --point IM,IQ)\n");
+        return -1;
+    }
+    if (o.given & RO_PLANT) {
+        /* the default laws are for the default plant: another plant starts with only
+         * the laws given with it */
+        t->note[0] = 0;
+        if (!(o.given & RO_LAW1))
+            conf->law[0][0] = 0;
+        if (!(o.given & RO_LAW2))
+            conf->law[1][0] = 0;
+    }
+    if (o.given & RO_PACE)
+        *pace = o.cfg.pace;
+    return 0;
+}
+
+/* The session, scopes, flutter worker and spectrum panel; 0, or the exit status (message
+ * printed): 2 for a configuration from the command line that does not load, else 1. */
+static int setup_session(tui *t, const ss_conf *conf, double pace, int from_args)
+{
+    char err[UTIL_ERRLEN] = "";
+    if (ss_init(&t->s, conf, pace, err, sizeof err)) {
+        if (from_args) {
             fprintf(stderr, "sarec tui: %s\n", err);
             return 2;
         }
@@ -628,7 +627,12 @@ int tui_main(int argc, char **argv)
         return 1;
     }
     tui_scopes_attach(t);
+    return 0;
+}
 
+/* Signals only set g_sig; curses in raw mode, no echo, keys without delay. */
+static void setup_terminal(tui *t)
+{
     setlocale(LC_ALL, "");
     t->utf8 = !strcmp(nl_langinfo(CODESET), "UTF-8");
     struct sigaction sa;
@@ -639,8 +643,6 @@ int tui_main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGINT, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
-    int rd = -1, saved = -1;
-    capture_stderr(&rd, &saved);
     set_escdelay(25);
     initscr();
     raw();
@@ -650,7 +652,13 @@ int tui_main(int argc, char **argv)
     nodelay(stdscr, TRUE);
     curs_set(0);
     setup_colors(t);
+}
 
+/* The main loop until q or a signal: run ticks, captured stderr, the flutter worker, the
+ * spectrum, at most one frame per FRAME_S while running, keys. */
+static void main_loop(tui *t, int rd)
+{
+    char err[UTIL_ERRLEN] = "";
     double last_draw = 0;
     int quit = 0, dirty = 1;
     while (!quit && !g_sig) {
@@ -695,6 +703,40 @@ int tui_main(int argc, char **argv)
             dirty = 1;
         }
     }
+}
+
+/* Everything the TUI holds, released. */
+static void free_all(tui *t)
+{
+    ss_free(&t->s);
+    fl_free(&t->fl);
+    sp_free(&t->sp);
+    pk_free(&t->pk);
+    for (int i = 0; i < TUI_MAX_SCOPES; i++)
+        sc_free(&t->sc[i]);
+}
+
+int tui_main(int argc, char **argv)
+{
+    static tui T;
+    tui *t = &T;
+    char err[UTIL_ERRLEN] = "";
+    ss_conf conf;
+    double pace = 1;
+    default_conf(&conf, t->note, sizeof t->note);
+    int rc = argc > 1 ? parse_args(t, argc, argv, &conf, &pace) : 0;
+    if (rc)
+        return rc > 0 ? 0 : 2;
+    if (!isatty(0) || !isatty(1)) {
+        fprintf(stderr, "sarec: the terminal interface needs a terminal ('sarec run' runs headless)\n");
+        return 2;
+    }
+    if ((rc = setup_session(t, &conf, pace, argc > 1)))
+        return rc;
+    int rd = -1, saved = -1;
+    capture_stderr(&rd, &saved);
+    setup_terminal(t);
+    main_loop(t, rd);
     int status = 0;
     if (g_sig) {
         char why[64];
@@ -712,11 +754,6 @@ int tui_main(int argc, char **argv)
     if (t->s.out_used[0] && !t->s.eng_is_preview)
         fprintf(g_sig ? stderr : stdout, "sarec: last run %s -> %s\n",
                 t->s.last_status[0] ? t->s.last_status : ss_state_name(t->s.state), t->s.out_used);
-    ss_free(&t->s);
-    fl_free(&t->fl);
-    sp_free(&t->sp);
-    pk_free(&t->pk);
-    for (int i = 0; i < TUI_MAX_SCOPES; i++)
-        sc_free(&t->sc[i]);
+    free_all(t);
     return status;
 }
