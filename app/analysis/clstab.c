@@ -154,39 +154,6 @@ void cls_plan_free(cls_plan *pl)
 
 /* ---- the closed loop */
 
-/* Phi and Gamma of one RK4 step (plant.h), Horner form as plant.c. */
-static int rk4_map(size_t n, size_t m, const double *A, const double *B, double h, double *Phi,
-                   double *G)
-{
-    double *M = malloc(n * n * sizeof *M), *T = malloc(n * n * sizeof *T);
-    if (!M || !T) {
-        free(M);
-        free(T);
-        return -1;
-    }
-    const double div[3] = {4.0, 3.0, 2.0};
-    memset(M, 0, n * n * sizeof *M);
-    for (size_t i = 0; i < n; i++)
-        M[i * n + i] = 1;
-    for (int k = 0; k < 3; k++) {
-        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)n, (int)n, h / div[k],
-                    A, (int)n, M, (int)n, 0.0, T, (int)n);
-        for (size_t i = 0; i < n; i++)
-            T[i * n + i] += 1;
-        memcpy(M, T, n * n * sizeof *M);
-    }
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)n, (int)n, h, A, (int)n,
-                M, (int)n, 0.0, Phi, (int)n);
-    for (size_t i = 0; i < n; i++)
-        Phi[i * n + i] += 1;
-    if (m)
-        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)m, (int)n, h, M,
-                    (int)n, B, (int)m, 0.0, G, (int)m);
-    free(M);
-    free(T);
-    return 0;
-}
-
 int cls_build(const cls_plan *pl, const ps_model *md, cls_sys *sys, char *err, size_t errlen)
 {
     memset(sys, 0, sizeof *sys);
@@ -214,7 +181,7 @@ int cls_build(const cls_plan *pl, const ps_model *md, cls_sys *sys, char *err, s
     sys->Cy = calloc(ny * N, sizeof *sys->Cy);
     double *Bc = sys->Bc;
     if (!F || !Phi || !G || !yX || !yC || !sys->Bc || !sys->Cc || !sys->Bv || !sys->Cy ||
-        rk4_map(n, m, md->A, md->B, pl->h, Phi, G)) {
+        plant_rk4_map(n, m, md->A, md->B, pl->h, Phi, G)) {
         free(Phi);
         free(G);
         free(yX);
@@ -359,7 +326,7 @@ int cls_plant_roots(const ps_model *md, double h, cls_roots *r, char *err, size_
     size_t n = md->n;
     double *Phi = malloc(n * n * sizeof *Phi), *z = malloc(2 * n * sizeof *z);
     int rc = -1;
-    if (!Phi || !z || rk4_map(n, 0, md->A, NULL, h, Phi, NULL)) {
+    if (!Phi || !z || plant_rk4_map(n, 0, md->A, NULL, h, Phi, NULL)) {
         util_err(err, errlen, "out of memory");
         goto done;
     }

@@ -27,10 +27,9 @@ struct plant_sim {
     size_t *wrows;    /* nw: the output rows watched (plant_set_model re-copies them) */
 };
 
-/* Phi and Gamma of one RK4 step with held input (Horner form). */
-static int rk4_map(const ps_model *md, double h, double *Phi, double *G)
+int plant_rk4_map(size_t n, size_t m, const double *A, const double *B, double h, double *Phi,
+                  double *G)
 {
-    size_t n = md->n, m = md->m;
     double *M = malloc(n * n * sizeof *M), *T = malloc(n * n * sizeof *T);
     if (!M || !T) {
         free(M);
@@ -39,26 +38,32 @@ static int rk4_map(const ps_model *md, double h, double *Phi, double *G)
     }
     /* M = I + hA/4; M = I + (hA/3) M; M = I + (hA/2) M; Phi = I + hA M; Gamma = h M B */
     const double div[3] = {4.0, 3.0, 2.0};
-    for (size_t i = 0; i < n * n; i++)
-        M[i] = 0;
+    memset(M, 0, n * n * sizeof *M);
     for (size_t i = 0; i < n; i++)
         M[i * n + i] = 1;
     for (int k = 0; k < 3; k++) {
         cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)n, (int)n, h / div[k],
-                    md->A, (int)n, M, (int)n, 0.0, T, (int)n);
+                    A, (int)n, M, (int)n, 0.0, T, (int)n);
         for (size_t i = 0; i < n; i++)
             T[i * n + i] += 1;
         memcpy(M, T, n * n * sizeof *M);
     }
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)n, (int)n, h, md->A,
-                (int)n, M, (int)n, 0.0, Phi, (int)n);
+    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)n, (int)n, h, A, (int)n,
+                M, (int)n, 0.0, Phi, (int)n);
     for (size_t i = 0; i < n; i++)
         Phi[i * n + i] += 1;
-    cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)m, (int)n, h, M, (int)n,
-                md->B, (int)m, 0.0, G, (int)m);
+    if (m)
+        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)n, (int)m, (int)n, h, M,
+                    (int)n, B, (int)m, 0.0, G, (int)m);
     free(M);
     free(T);
     return 0;
+}
+
+/* The step map of model md. */
+static int rk4_map(const ps_model *md, double h, double *Phi, double *G)
+{
+    return plant_rk4_map(md->n, md->m, md->A, md->B, h, Phi, G);
 }
 
 /* Refuse a step map with a non-finite element: A (or B) so large for the step h (s) that

@@ -11,8 +11,10 @@
  * for a block of samples at once (one matrix-matrix product), since the record takes
  * blocks; plant_watched gives the few outputs fed back inside the step loop.
  *
- * Nothing allocates after plant_create and plant_watch.  Ownership: the caller keeps the model; the
- * simulator copies what it needs.  Failure: -1 and a message.
+ * Stepping allocates nothing (plant_step, plant_outputs, plant_watched); plant_create,
+ * plant_clone, plant_watch and plant_set_model (a q ramp forms a new map) do.  Ownership:
+ * the caller keeps the model; the simulator copies what it needs.  Failure: -1 and a
+ * message.
  */
 #ifndef SAREC_PLANT_H
 #define SAREC_PLANT_H
@@ -22,6 +24,13 @@
 #include "plantset.h"
 
 typedef struct plant_sim plant_sim;
+
+/* The map of one RK4 step of x' = Ax + Bu with u held over the step h (s), in Horner form:
+ * x_{k+1} = Phi x_k + G u_k (A n x n, B n x m, Phi n x n, G n x m, row-major; m = 0 leaves G
+ * alone).  The one copy of it: the plant host steps with it and the closed-loop analysis
+ * (app/analysis/clstab.c) builds its discrete loop from it.  0, or -1 out of memory. */
+int plant_rk4_map(size_t n, size_t m, const double *A, const double *B, double h, double *Phi,
+                  double *G);
 
 /* h is the step in s; block is the number of samples buffered for plant_outputs. */
 int plant_create(plant_sim **out, const ps_model *md, double h, size_t block, int force_dense,

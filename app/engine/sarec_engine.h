@@ -1,12 +1,13 @@
 /*
  * sarec_engine.h -- the engine room's public face: what the analyses, the command line and
  * the terminal interface may use (ARCHITECTURE.md).  Each header below documents its own
- * ownership and failure rules; the engine's other modules (plant, excite, turb, rng,
- * units, stdchan) are reached only through these.
+ * ownership and failure rules; the engine's other modules (excite, turb, rng, units,
+ * stdchan) are reached only through these.
  *
  *   engine.h    one run: create from a run configuration, step, events, destroy
  *   runopt.h    the `sarec run` options into a run configuration (CLI, batch, TUI)
  *   plantset.h  plant sets: open, models at a grid point or between points
+ *   plant.h     the plant host: the RK4 step map, stepping, outputs
  *   law.h       control laws: open, the standard form, discrete steps
  *   lawtext.h   control-law text (sarec law pack)
  *   actuator.h  actuator tables and their linear maps
@@ -28,6 +29,7 @@
 #include "law.h"
 #include "lawtext.h"
 #include "loader.h"
+#include "plant.h"
 #include "plantset.h"
 #include "record.h"
 #include "runopt.h"
