@@ -54,6 +54,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "plugin_options.h"
 #include "sarec_plugin.h"
 
 enum { TB_MAXN = 3 };  /* highest filter order */
@@ -115,31 +116,15 @@ static inline void tb_log(const sarec_host *host, int level, const char *fmt, ..
 static inline int tb_parse(const char *name, const char *config, tb_opts *o, char *err,
                            size_t errlen)
 {
-    const char *cur = config ? config : "";
+    const char *cur = config ? config : "", *item;
+    char key[32], val[64], *end;
+    int rc, ilen;
     *o = TB_DEFAULTS;
-    while (*cur) {
-        size_t len = strcspn(cur, ","), kl;
-        const char *tok = cur, *eq;
-        char key[32], val[64], *end;
+    while ((rc = po_next(&cur, key, sizeof key, val, sizeof val, &item, &ilen)) != 0) {
         double x;
-        cur += len + (cur[len] == ',');
-        while (len && (*tok == ' ' || *tok == '\t'))
-            tok++, len--;
-        while (len && (tok[len - 1] == ' ' || tok[len - 1] == '\t'))
-            len--;
-        if (!len)
-            continue; /* an empty item, e.g. after a trailing comma */
-        eq = memchr(tok, '=', len);
-        kl = eq ? (size_t)(eq - tok) : 0;
-        while (kl && (tok[kl - 1] == ' ' || tok[kl - 1] == '\t'))
-            kl--;
-        if (!eq || !kl || kl >= sizeof key || len - (size_t)(eq + 1 - tok) >= sizeof val)
+        if (rc < 0)
             return tb_err(err, errlen, SAREC_EINVAL, "%s: bad option '%.*s' (expected "
-                          "key=value)", name, (int)len, tok);
-        memcpy(key, tok, kl);
-        key[kl] = 0;
-        memcpy(val, eq + 1, len - (size_t)(eq + 1 - tok));
-        val[len - (size_t)(eq + 1 - tok)] = 0;
+                          "key=value)", name, ilen, item);
         x = strtod(val, &end);
         while (*end == ' ' || *end == '\t')
             end++;

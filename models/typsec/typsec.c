@@ -58,6 +58,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "plugin_options.h"
 #include "sarec_plugin.h"
 
 enum { NX = 6, NU = 5, NY = 5, MAX_GRID = 512, SPEC_LEN = 256 };
@@ -337,35 +338,16 @@ static int parse_grid(const char *key, const char *v, double *g, uint32_t *n, ch
 /* "key=value,key=value" ("" or NULL = all defaults; a later key overrides). */
 static int parse_config(ts_inst *s, const char *config, char *err, size_t errlen)
 {
-    const char *cur = config ? config : "";
+    const char *cur = config ? config : "", *item;
+    char key[32], val[SPEC_LEN];
+    int rc, ilen;
     s->p = DEFAULTS;
     snprintf(s->mach_spec, SPEC_LEN, "%s", DEFAULT_MACH);
     snprintf(s->q_spec, SPEC_LEN, "%s", DEFAULT_Q);
-    while (*cur) {
-        const char *tok = cur, *eq;
-        size_t len = strcspn(cur, ","), kl, vl;
-        char key[32], val[SPEC_LEN];
-        cur += len + (cur[len] == ',');
-        while (len && (*tok == ' ' || *tok == '\t'))
-            tok++, len--;
-        while (len && (tok[len - 1] == ' ' || tok[len - 1] == '\t'))
-            len--;
-        if (!len)
-            continue; /* an empty item, e.g. after a trailing comma */
-        eq = memchr(tok, '=', len);
-        kl = eq ? (size_t)(eq - tok) : 0;
-        vl = eq ? len - kl - 1 : 0;
-        while (kl && (tok[kl - 1] == ' ' || tok[kl - 1] == '\t'))
-            kl--;
-        while (vl && (eq[1] == ' ' || eq[1] == '\t'))
-            eq++, vl--;
-        if (!eq || kl == 0 || kl >= sizeof key || vl >= sizeof val)
+    while ((rc = po_next(&cur, key, sizeof key, val, sizeof val, &item, &ilen)) != 0) {
+        if (rc < 0)
             return ts_err(err, errlen, SAREC_EINVAL, "typsec: bad option '%.*s' (expected "
-                          "key=value)", (int)len, tok);
-        memcpy(key, tok, kl);
-        key[kl] = 0;
-        memcpy(val, eq + 1, vl);
-        val[vl] = 0;
+                          "key=value)", ilen, item);
         if (!strcmp(key, "mach") || !strcmp(key, "q")) { /* expanded in finish_config */
             snprintf(key[0] == 'm' ? s->mach_spec : s->q_spec, SPEC_LEN, "%s", val);
             continue;
