@@ -177,15 +177,11 @@ done:
 
 int act_table_load_named(act_table *t, const char *name, char *err, size_t errlen)
 {
-    char path[1024], lower[64];
-    size_t i;
+    char path[1024];
     memset(t, 0, sizeof *t);
-    for (i = 0; name && name[i] && i < sizeof lower - 1; i++)
-        lower[i] = (char)tolower((unsigned char)name[i]);
-    lower[i] = 0;
-    if (!lower[0] || (name && name[i]) || strchr(lower, '/'))
-        return util_err(err, errlen, "invalid actuator table name '%s'", name ? name : "");
-    snprintf(path, sizeof path, "%s/actuators/%s.act", util_data_dir(), lower);
+    if (util_data_file(path, sizeof path, "actuators", name, ".act", "actuator table", err,
+                       errlen))
+        return -1;
     return act_table_load(t, path, err, errlen);
 }
 

@@ -99,6 +99,22 @@ static void stem(const char *path, char *buf, size_t len)
         *dot = 0;
 }
 
+int find_source(int kind, const char *what, char *source, size_t slen, char *path, size_t plen,
+                char *reader, size_t rlen, char *err, size_t errlen)
+{
+    char rp[PATH_MAX];
+    if (find_resolve(kind, what, source, slen, err, errlen))
+        return -1;
+    snprintf(path, plen, "%s", realpath(source, rp) ? rp : source);
+    if (ldr_is_elf(source)) {
+        snprintf(reader, rlen, "%s", source);
+        return 1;
+    }
+    snprintf(reader, rlen, "%s/%s", util_plugin_dir(),
+             kind == FIND_LAW ? "lawfile.so" : "plantfile.so");
+    return 0;
+}
+
 void find_each(int kind, void (*fn)(const char *path, const char *where, void *ctx), void *ctx)
 {
     folders f;

@@ -152,19 +152,12 @@ static int open_source(law_set *l, const char *path, char *err, size_t errlen)
     const char *config;
 
     memset(l, 0, sizeof *l);
-    if (find_resolve(FIND_LAW, path, l->source, sizeof l->source, err, errlen))
+    l->is_plugin = find_source(FIND_LAW, path, l->source, sizeof l->source, l->path,
+                               sizeof l->path, plugpath, sizeof plugpath, err, errlen);
+    if (l->is_plugin < 0)
         return -1;
     path = l->source;
-    if (!realpath(path, l->path))
-        snprintf(l->path, sizeof l->path, "%s", path); /* missing: the reader says so below */
-    l->is_plugin = ldr_is_elf(path);
-    if (l->is_plugin) {
-        snprintf(plugpath, sizeof plugpath, "%s", path);
-        config = "";
-    } else {
-        snprintf(plugpath, sizeof plugpath, "%s/lawfile.so", util_plugin_dir());
-        config = path;
-    }
+    config = l->is_plugin ? "" : path;
     if (ldr_open(&l->plugin, plugpath, SAREC_KIND_LAW, err, errlen))
         return -1;
     if (l->is_plugin)

@@ -85,19 +85,12 @@ int ps_open(ps_set *s, const char *path, const char *options, char *err, size_t 
     char plugpath[1200], perr[UTIL_ERRLEN];
     const char *config;
     memset(s, 0, sizeof *s);
-    if (find_resolve(FIND_PLANT, path, s->source, sizeof s->source, err, errlen))
+    int is_plugin = find_source(FIND_PLANT, path, s->source, sizeof s->source, s->path,
+                                sizeof s->path, plugpath, sizeof plugpath, err, errlen);
+    if (is_plugin < 0)
         return -1;
     path = s->source;
-    if (!realpath(path, s->path))
-        snprintf(s->path, sizeof s->path, "%s", path); /* missing: the reader says so below */
-    int is_plugin = ldr_is_elf(path);
-    if (is_plugin) {
-        snprintf(plugpath, sizeof plugpath, "%s", path);
-        config = options ? options : "";
-    } else {
-        snprintf(plugpath, sizeof plugpath, "%s/plantfile.so", util_plugin_dir());
-        config = path;
-    }
+    config = is_plugin ? (options ? options : "") : path;
     if (ldr_open(&s->plugin, plugpath, SAREC_KIND_PLANT, err, errlen))
         return -1;
     s->api = (const sarec_plant_api *)s->plugin.hdr;

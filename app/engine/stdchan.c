@@ -149,15 +149,10 @@ done:
 
 int std_load_named(std_table *t, const char *name, char *err, size_t errlen)
 {
-    char path[1024], lower[64];
-    size_t i;
-    for (i = 0; name[i] && i < sizeof lower - 1; i++)
-        lower[i] = (char)tolower((unsigned char)name[i]);
-    lower[i] = 0;
-    if (!lower[0] || strchr(lower, '/'))
-        return util_err(err, errlen, "invalid channel standard name '%s'", name);
-    snprintf(path, sizeof path, "%s/standards/%s.std", util_data_dir(), lower);
-    if (std_load(t, path, err, errlen))
+    char path[1024];
+    if (util_data_file(path, sizeof path, "standards", name, ".std", "channel standard", err,
+                       errlen) ||
+        std_load(t, path, err, errlen))
         return -1;
     if (strcasecmp(t->name, name) != 0) {
         util_err(err, errlen, "%s: declares standard '%s', expected '%s'", path, t->name, name);

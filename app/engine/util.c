@@ -74,6 +74,20 @@ const char *util_plugin_dir(void)
     return rel_dir(buf, sizeof buf, "SAREC_PLUGINDIR", "../lib/sarec/plugins");
 }
 
+int util_data_file(char *path, size_t len, const char *sub, const char *name, const char *ext,
+                   const char *what, char *err, size_t errlen)
+{
+    char lower[64];
+    size_t i;
+    for (i = 0; name && name[i] && i < sizeof lower - 1; i++)
+        lower[i] = (char)tolower((unsigned char)name[i]);
+    lower[i] = 0;
+    if (!lower[0] || (name && name[i]) || strchr(lower, '/'))
+        return util_err(err, errlen, "invalid %s name '%s'", what, name ? name : "");
+    snprintf(path, len, "%s/%s/%s%s", util_data_dir(), sub, lower, ext);
+    return 0;
+}
+
 int util_read_line(FILE *f, char *buf, size_t len, int *lineno, const char *path, char *err,
                    size_t errlen)
 {

@@ -31,6 +31,12 @@ const char *util_data_dir(void);
 /* Installation-relative plugin folder: $SAREC_PLUGINDIR, else <exe>/../lib/sarec/plugins. */
 const char *util_plugin_dir(void);
 
+/* The data file of a vehicle's name into path: util_data_dir()/sub/<name in lower case>ext
+ * (e.g. "standards", "S4T", ".std" -> .../standards/s4t.std).  -1 for an empty name, one
+ * with a '/' or one too long, the message calling it an invalid `what` name. */
+int util_data_file(char *path, size_t len, const char *sub, const char *name, const char *ext,
+                   const char *what, char *err, size_t errlen);
+
 /* SHA-256 of a file as 64 lowercase hex digits + NUL into hex[65].  Remembered for the
  * life of the process (and so by forked children) per file identity -- device, inode,
  * size, modification and change times --, so a file changed in place is hashed again. */
