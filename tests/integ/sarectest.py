@@ -20,6 +20,35 @@ def run(*args, check=True, **kw):
     return p
 
 
+def close(a, b, rtol, atol_floor=0.0, what="values", scale=None):
+    """Assert that a and b (numbers or arrays of one shape, real or complex) agree:
+    max |a - b| <= max(rtol * S, atol_floor), S the largest magnitude among the compared
+    values (or scale, when the natural size of the quantity is something else, e.g. a
+    spectrum's peak or a matrix's norm).  A bound scaled so does not depend on how big the
+    numbers happen to be, nor on which BLAS/LAPACK kernel did the sums, only on the relative
+    rounding of the computation; the floor keeps values that should be zero (where the
+    relative difference means nothing) from failing on a few ulps of the scale.  Prints
+    what was compared, returns the relative difference max |a - b| / S."""
+    a, b = np.asarray(a), np.asarray(b)
+    if a.shape != b.shape and a.ndim and b.ndim:
+        raise AssertionError(f"{what}: shapes differ, {a.shape} vs {b.shape}")
+    if a.size == 0 or b.size == 0:
+        raise AssertionError(f"{what}: nothing to compare")
+    d = np.abs(a - b)
+    err = float(d.max()) if not np.isnan(d).any() else float("nan")
+    s = float(max(np.abs(a).max(), np.abs(b).max())) if scale is None else float(scale)
+    bound = max(rtol * s, atol_floor)
+    rel = err / s if s > 0 else (0.0 if err == 0 else float("inf"))
+    print(f"{what}: max |diff| {err:.3g}, scale {s:.3g}, relative {rel:.3g} "
+          f"(bound {bound:.3g} = max({rtol:g} x scale, {atol_floor:g}))")
+    if not err <= bound:
+        i = int(np.argmax(np.where(np.isnan(d), np.inf, d))) if d.ndim else 0
+        raise AssertionError(f"{what}: max |diff| {err:.6g} > bound {bound:.6g} "
+                             f"(at flat index {i}: {a.flat[i] if a.ndim else a} vs "
+                             f"{b.flat[i] if b.ndim else b})")
+    return rel
+
+
 def open_record(path):
     """Open a run record with h5py: plainly, or as a SWMR reader when its writer is still
     running or was killed (HDF5 then refuses a plain open: "file is already open for

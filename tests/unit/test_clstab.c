@@ -16,6 +16,7 @@
 #include "clstab.h"
 #include "plant.h"
 #include "util.h"
+#include "testutil.h"
 
 static const double PI = 3.14159265358979323846;
 
@@ -32,9 +33,13 @@ static void test_act_map(void **state)
     for (int k = 0; k < 200; k++) {
         double u = sin(0.05 * k) + (k > 50 ? 1.0 : 0.0), pos, rat, acc, t[3];
         act_output(a, &pos, &rat, &acc, NULL);
-        assert_true(fabs(pos - x[0]) < 1e-12 * (1 + fabs(pos)));
-        assert_true(fabs(rat - x[1]) < 1e-9 * (1 + fabs(rat)));
-        assert_true(fabs(acc - x[2]) < 1e-7 * (1 + fabs(acc)));
+        /* the same 10 RK4 substeps, composed into one map vs stepped: rounding only
+         * (~1e-15 of the state's size); rate and acceleration carry the larger products
+         * of the stiff 3rd-order map (k0 ~ 1e7), hence 1e-9 and 1e-7; floors at the
+         * ~1 deg command's scale */
+        assert_close(pos, x[0], 1e-12, 1e-12);
+        assert_close(rat, x[1], 1e-9, 1e-9);
+        assert_close(acc, x[2], 1e-7, 1e-7);
         act_step(a, u);
         for (int i = 0; i < 3; i++)
             t[i] = Pa[i * 3] * x[0] + Pa[i * 3 + 1] * x[1] + Pa[i * 3 + 2] * x[2] + Ga[i] * u;
@@ -50,7 +55,7 @@ static void test_act_map(void **state)
         memcpy(x, t, sizeof x);
         s = x[0];
     }
-    assert_true(fabs(s - 1) < 1e-9);
+    assert_close(s, 1.0, 1e-9, 0); /* 20000 steps of rounding, ~1e-12; 1e-9 leaves margin */
 }
 
 static void test_summarize(void **state)
@@ -68,8 +73,9 @@ static void test_summarize(void **state)
     cls_summarize(3, zr, zi, h, &r);
     assert_int_equal(r.stable, 1);
     double mag = hypot(re, w);
-    assert_true(fabs(r.min_zeta - (-re / mag)) < 1e-12);
-    assert_true(fabs(r.freq_hz - mag / (2 * PI)) < 1e-9);
+    /* log of a z built from the same s: a few ulps, relative */
+    assert_close(r.min_zeta, -re / mag, 1e-12, 0);
+    assert_close(r.freq_hz, mag / (2 * PI), 1e-12, 0);
     zr[0] = zr[1] = exp(0.1 * h) * cos(w * h);
     cls_summarize(3, zr, zi, h, &r);
     assert_int_equal(r.stable, 0);
@@ -113,15 +119,19 @@ static void test_frf_margins(void **state)
         for (double hz = 1; hz < 400; hz *= 1.7) {
             double complex L, want = 0.5 * cexp(-I * 2 * PI * hz * s.h * (double)d);
             cls_frf_eval(&f, hz, &L);
-            assert_true(cabs(L - want) < 1e-12);
+            /* Hessenberg solve vs the closed form, |L| = 0.5: LAPACK rounding ~1e-15
+             * relative whatever its kernel; 1e-12 leaves margin */
+            assert_cclose(L, want, 1e-12, 0);
         }
         if (at == 0) {
             cls_margins m;
             cls_margins_compute(&f, 1, 499, 500, &m);
             assert_int_equal(m.have_gm, 1);
             assert_int_equal(m.have_pm, 0);
-            assert_true(fabs(m.gm_db - 20 * log10(2.0)) < 1e-9);
-            assert_true(fabs(m.gm_hz - 100.0) < 1e-6); /* 2 pi f h d = pi */
+            /* the root finder's tolerance on the phase crossing, not rounding, sets
+             * these: 1e-9 relative of 6 dB, 1e-8 relative of 100 Hz */
+            assert_close(m.gm_db, 20 * log10(2.0), 1e-9, 0);
+            assert_close(m.gm_hz, 100.0, 1e-8, 0); /* 2 pi f h d = pi */
         }
         cls_frf_free(&f);
     }
@@ -132,7 +142,7 @@ static void test_frf_margins(void **state)
     assert_int_equal(cls_frf_make(&f, &s, 0, err, sizeof err), 0);
     cls_margins m;
     cls_margins_compute(&f, 1, 499, 500, &m);
-    assert_true(fabs(m.gm_db + 20 * log10(2.0)) < 1e-9);
+    assert_close(m.gm_db, -20 * log10(2.0), 1e-9, 0);
     cls_frf_free(&f);
     /* its closed loop z^d = -2: unstable */
     double zr[5], zi[5];
@@ -140,7 +150,8 @@ static void test_frf_margins(void **state)
     cls_roots r;
     cls_summarize(s.N, zr, zi, s.h, &r);
     assert_int_equal(r.stable, 0);
-    assert_true(fabs(r.rho - pow(2.0, 1.0 / 5)) < 1e-12);
+    /* eigenvalues of a companion-like 5x5 (LAPACK): ~1e-15 relative; 1e-12 leaves margin */
+    assert_close(r.rho, pow(2.0, 1.0 / 5), 1e-12, 0);
     cls_sys_free(&s);
 }
 
@@ -151,7 +162,9 @@ static void test_sigma(void **state)
     double smin, smax;
     char err[UTIL_ERRLEN];
     assert_int_equal(cls_sigma(2, L, &smin, &smax, err, sizeof err), 0);
-    assert_true(fabs(smin - 0.25) < 1e-14 && fabs(smax - 2.0) < 1e-14);
+    /* LAPACK's SVD of a diagonal 2x2: a few ulps of sigma_max (2); 1e-14 relative */
+    assert_close(smin, 0.25, 0, 1e-14 * 2.0);
+    assert_close(smax, 2.0, 1e-14, 0);
 }
 
 /* plant_set_model (the q ramp): the state is kept, the new map and outputs apply from
@@ -201,7 +214,8 @@ static void test_set_model(void **state)
     /* the next sample's output uses the new C, D on the kept state */
     plant_step(s, &u);
     plant_outputs(s, Y, NULL, 4);
-    assert_true(fabs(Y[0] - (C2[0] * x[0] + C2[1] * x[1] + D2[0] * u)) < 1e-12);
+    /* the plant's RK4 map vs the same Horner form here, summed in another order */
+    assert_close(Y[0], C2[0] * x[0] + C2[1] * x[1] + D2[0] * u, 1e-12, 0);
     plant_destroy(s);
     plant_destroy(ref);
     /* modal form: refused */

@@ -24,6 +24,7 @@
 #include "lawtext.h"
 #include "stdchan.h"
 #include "util.h"
+#include "testutil.h"
 
 enum { MAXN = 42, MAXY = 20, MAXU = 4 };
 
@@ -315,8 +316,9 @@ static void test_map_pad_tustin(void **state)
     for (int j = 0; j < 2; j++) {
         assert_int_equal(l->sensor_slot[j], sy[j]);
         assert_int_equal(l->control_slot[j], su[j]);
-        assert_true(fabs(l->sensor_scale[j] - fy[j]) <= 1e-15 * fabs(fy[j]));
-        assert_true(fabs(l->control_scale[j] - fu[j]) <= 1e-15 * fabs(fu[j]));
+        /* unit factors: one or two roundings */
+        assert_close(l->sensor_scale[j], fy[j], 1e-15, 0);
+        assert_close(l->control_scale[j], fu[j], 1e-15, 0);
     }
     double Ad[2], Bd[2][2], Cd[2][2], Dd[2][2];
     for (int i = 0; i < 2; i++) {
@@ -331,10 +333,21 @@ static void test_map_pad_tustin(void **state)
         for (int j = 0; j < 2; j++)
             Dd[k][j] = fu[k] * s.D[k * 2 + j] / fy[j] + 0.5 * (fu[k] * s.C[k * 2] * Bd[0][j] +
                                                                fu[k] * s.C[k * 2 + 1] * Bd[1][j]);
+    /* law.c's Tustin map is an LU solve (LAPACK) of the padded 40-state form; here the
+     * closed form of its 2 diagonal states: a few ulps of each matrix's largest entry on any
+     * kernel.  Relative to that entry (the padding's zeros included): 1e-14 for Ad (~1),
+     * 1e-13 for Bd, 1e-12 for Cd and Dd (their products with the unit factors, ~57) */
+    double sb = 0, sc = 0, sd = 0;
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++) {
+            sb = fmax(sb, fabs(Bd[i][j]));
+            sc = fmax(sc, fabs(Cd[i][j]));
+            sd = fmax(sd, fabs(Dd[i][j]));
+        }
     for (int i = 0; i < LAW_STATES; i++)
         for (int j = 0; j < LAW_STATES; j++) {
             double want = (i == j && i < 2) ? Ad[i] : 0.0;
-            assert_true(fabs(l->Ad[i * LAW_STATES + j] - want) <= 1e-14);
+            assert_close_s(l->Ad[i * LAW_STATES + j], want, 1e-14, fmax(fabs(Ad[0]), fabs(Ad[1])));
         }
     for (int i = 0; i < LAW_STATES; i++)
         for (int j = 0; j < LAW_SENSORS; j++) {
@@ -342,7 +355,7 @@ static void test_map_pad_tustin(void **state)
             for (int jj = 0; jj < 2; jj++)
                 if (i < 2 && j == sy[jj])
                     want = Bd[i][jj];
-            assert_true(fabs(l->Bd[i * LAW_SENSORS + j] - want) <= 1e-13 * (1 + fabs(want)));
+            assert_close_s(l->Bd[i * LAW_SENSORS + j], want, 1e-13, sb);
         }
     for (int k = 0; k < LAW_CONTROLS; k++) {
         for (int i = 0; i < LAW_STATES; i++) {
@@ -350,7 +363,7 @@ static void test_map_pad_tustin(void **state)
             for (int kk = 0; kk < 2; kk++)
                 if (i < 2 && k == su[kk])
                     want = Cd[kk][i];
-            assert_true(fabs(l->Cd[k * LAW_STATES + i] - want) <= 1e-12 * (1 + fabs(want)));
+            assert_close_s(l->Cd[k * LAW_STATES + i], want, 1e-12, sc);
         }
         for (int j = 0; j < LAW_SENSORS; j++) {
             double want = 0;
@@ -358,7 +371,7 @@ static void test_map_pad_tustin(void **state)
                 for (int jj = 0; jj < 2; jj++)
                     if (k == su[kk] && j == sy[jj])
                         want = Dd[kk][jj];
-            assert_true(fabs(l->Dd[k * LAW_SENSORS + j] - want) <= 1e-12 * (1 + fabs(want)));
+            assert_close_s(l->Dd[k * LAW_SENSORS + j], want, 1e-12, sd);
         }
     }
     assert_true(l->rcond > 0.5 && l->rcond <= 1.0);
@@ -420,8 +433,9 @@ static void test_pure_gain(void **state)
     y[12] = 1.0; /* NIBAFTZ, 1 g up */
     law_step(l, y, u);
     double want = (-180.0 / M_PI) * s.D[0] / (-1.0 / G0); /* HTCMD from NIBAFTZ */
-    assert_true(fabs(u[2] - want) <= 1e-12 * fabs(want));
-    assert_true(fabs(u[1] - s.D[2] / (-1.0 / G0)) <= 1e-12 * fabs(s.D[2] * G0));
+    /* D times two unit factors: a few ulps */
+    assert_close(u[2], want, 1e-12, 0);
+    assert_close(u[1], s.D[2] / (-1.0 / G0), 1e-12, 0);
     law_free(l);
     free(l);
 }
@@ -462,11 +476,10 @@ static void test_step_full_product(void **state)
         }
         memcpy(z, zn, sizeof z);
         law_step(l, y, u);
-        /* the same sums in another order (BLAS): equal to rounding */
-        for (int k = 0; k < LAW_CONTROLS; k++)
-            assert_true(fabs(u[k] - uref[k]) <= 1e-13 * (1.0 + fabs(uref[k])));
-        for (int i = 0; i < LAW_STATES; i++)
-            assert_true(fabs(l->z[i] - z[i]) <= 1e-13 * (1.0 + fabs(z[i])));
+        /* the same sums in another order (BLAS, whichever kernel): equal to rounding, a
+         * few ulps of the largest element of the vector (the inputs are ~1), 1e-13 of it */
+        assert_close_n(LAW_CONTROLS, u, uref, 1e-13, 1e-15);
+        assert_close_n(LAW_STATES, l->z, z, 1e-13, 1e-15);
     }
     assert_true(l->z[0] != 0.0);
     law_reset(l);
@@ -759,9 +772,10 @@ static void test_plugin(void **state)
     assert_int_equal(l->is_plugin, 1);
     assert_int_equal(l->n, 1);
     double m = 1 + H * 10 / 2;
-    assert_true(fabs(l->Ad[0] - (1 - H * 10 / 2) / m) < 1e-15);
-    assert_true(fabs(l->Bd[12] - H / m) < 1e-15);
-    assert_true(fabs(l->Cd[2 * LAW_STATES] - 10 / m) < 1e-13);
+    /* a 1-state Tustin map (LU of a 1x1): a few ulps */
+    assert_close(l->Ad[0], (1 - H * 10 / 2) / m, 1e-14, 0);
+    assert_close(l->Bd[12], H / m, 1e-14, 0);
+    assert_close(l->Cd[2 * LAW_STATES], 10 / m, 1e-14, 0);
     law_free(l);
     free(l);
 }

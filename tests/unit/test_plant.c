@@ -16,6 +16,7 @@
 #include "plant.h"
 #include "rng.h"
 #include "util.h"
+#include "testutil.h"
 
 /* A model of n states (n even: damped modes; zeta < 0 makes them unstable). */
 static void make_model(ps_model *md, size_t modes, size_t m, size_t p, double zeta)
@@ -59,7 +60,10 @@ static void test_modal_equals_dense(void **state)
     assert_int_equal(plant_create(&b, &md, 1e-3, block, 1, err, sizeof err), 0);
     assert_int_equal(plant_is_modal(a), 1);
     assert_int_equal(plant_is_modal(b), 0);
-    assert_true(plant_spectral_radius(a) < 1 && fabs(plant_spectral_radius(a) - plant_spectral_radius(b)) < 1e-12);
+    /* the modal form's radius from LAPACK's eigenvalues, the dense form's from its RK4 map:
+     * ~1e-15 relative apart on any kernel; 1e-12 leaves margin */
+    assert_true(plant_spectral_radius(a) < 1);
+    assert_close(plant_spectral_radius(a), plant_spectral_radius(b), 1e-12, 0);
     double Ya[5 * 64], Yb[5 * 64], U[3 * 64], u[3], ymax = 0, dmax = 0, nowmax = 0;
     rng r;
     rng_seed(&r, 5);
@@ -92,8 +96,10 @@ static void test_modal_equals_dense(void **state)
         }
         have_now = 1;
     }
-    assert_true(dmax <= 1e-10 * ymax);
-    assert_true(nowmax <= 1e-10 * ymax);
+    /* modal (LAPACK eigenvectors, cond ~10) vs dense: ~1e-13 of the largest output over
+     * 1000 steps, whichever kernel; 1e-10 of it leaves margin */
+    assert_close_s(dmax, 0, 1e-10, ymax);
+    assert_close_s(nowmax, 0, 1e-10, ymax);
     plant_destroy(a);
     plant_destroy(b);
     ps_model_free(&md);
@@ -127,7 +133,8 @@ static void test_defective_falls_back(void **state)
     assert_int_equal(plant_outputs(s, Y, NULL, 1000), 1000);
     for (int k = 0; k < 1000; k++) {
         double t = k * 1e-3;
-        assert_float_equal(Y[k], 0.5 * t * t, 1e-12);
+        /* RK4 is exact here: rounding of 1000 additions, relative to t^2/2 <= 0.5 */
+        assert_close(Y[k], 0.5 * t * t, 1e-12, 1e-15);
     }
     plant_destroy(s);
 }
@@ -174,8 +181,8 @@ static void test_clone_equals_create(void **state)
         assert_int_equal(plant_step(src, u), 1);
         assert_int_equal(plant_outputs(src, y, NULL, 1), 1);
         for (int i = 0; i < 5; i++) /* x = 0: y = D u */
-            assert_float_equal(y[i], md.D[i * 3] * u[0] + md.D[i * 3 + 1] * u[1] +
-                                         md.D[i * 3 + 2] * u[2], 1e-12);
+            assert_close(y[i], md.D[i * 3] * u[0] + md.D[i * 3 + 1] * u[1] +
+                                   md.D[i * 3 + 2] * u[2], 1e-13, 1e-15); /* 3 terms, BLAS order */
         assert_int_equal(plant_clone(&cl, src, 0, err, sizeof err), -1);
         plant_destroy(src);
         plant_destroy(fresh);

@@ -15,6 +15,7 @@
 
 #include "stability.h"
 #include "util.h"
+#include "testutil.h"
 
 static const double TWO_PI = 6.28318530717958647692;
 
@@ -51,8 +52,9 @@ static void test_assign(void **state)
 
 static void test_zero_cross_and_similarity(void **state)
 {
-    assert_float_equal(stab_zero_cross(10, -1, 20, 3), 12.5, 1e-12);
-    assert_float_equal(stab_zero_cross(10, 2, 20, -2), 15.0, 1e-12);
+    /* one division: a few ulps */
+    assert_close(stab_zero_cross(10, -1, 20, 3), 12.5, 1e-14, 0);
+    assert_close(stab_zero_cross(10, 2, 20, -2), 15.0, 1e-14, 0);
     assert_float_equal(stab_zero_cross(10, 0, 20, 5), 10.0, 0);
     assert_float_equal(stab_zero_cross(10, -5, 20, -1), 20.0, 0); /* clamped */
     assert_float_equal(stab_zero_cross(10, 1, 20, 1), 10.0, 0);
@@ -60,8 +62,9 @@ static void test_zero_cross_and_similarity(void **state)
     const double v[4] = {1, 0, 0, 1};     /* (1, i) */
     const double w[4] = {0, 2, -2, 0};    /* 2i (1, i) */
     const double o[4] = {1, 0, 0, -1};    /* (1, -i): orthogonal to (1, i) */
-    assert_float_equal(stab_similarity(2, v, w), 1.0, 1e-15);
-    assert_float_equal(stab_similarity(2, v, o), 0.0, 1e-15);
+    /* a normalized |v^H w|, at most 1: a few ulps of 1 */
+    assert_close(stab_similarity(2, v, w), 1.0, 1e-15, 0);
+    assert_close(stab_similarity(2, v, o), 0.0, 0, 1e-15);
     const double z[4] = {0, 0, 0, 0};
     assert_float_equal(stab_similarity(2, v, z), 0.0, 0);
 }
@@ -171,9 +174,11 @@ static void test_tracking_through_crossing(void **state)
     assert_int_equal(stab_locus_compute(&L, N, q, 21, family_A, &fam, err, sizeof err), 0);
     assert_int_equal(L.n_modes, 3); /* two oscillatory, one real: no mode lost or added */
     /* Numbering at q 1: mode 1 (5.1 Hz) is 0, mode 2 (11.9 Hz) is 1, the real root 2. */
-    assert_float_equal(L.mode_freq0[0], 5.1, 1e-9);
-    assert_float_equal(L.mode_freq0[1], 11.9, 1e-9);
-    assert_float_equal(L.mode_freq0[2], 3.0 / TWO_PI, 1e-9);
+    /* LAPACK's eigenvalues of T D T^-1 (cond T ~ 2, |A| ~ 6e3): ~1e-14 relative of |lambda|
+     * on any kernel; 1e-9 leaves margin and still sees a 1e-6 slip */
+    assert_close(L.mode_freq0[0], 5.1, 1e-9, 0);
+    assert_close(L.mode_freq0[1], 11.9, 1e-9, 0);
+    assert_close(L.mode_freq0[2], 3.0 / TWO_PI, 1e-9, 0);
     for (int k = 0; k < 21; k++) {
         double f1, z1, f2, z2, r;
         crossing_family(q[k], &f1, &z1, &f2, &z2, &r);
@@ -182,11 +187,13 @@ static void test_tracking_through_crossing(void **state)
         assert_true(j0 >= 0 && j1 >= 0 && j2 >= 0);
         const stab_root *r0 = &L.root[k * N + j0], *r1 = &L.root[k * N + j1],
                         *r2 = &L.root[k * N + j2];
-        assert_float_equal(stab_freq_hz(r0), f1, 1e-9 * f1);  /* keeps its identity */
-        assert_float_equal(stab_zeta(r0), z1, 1e-9);
-        assert_float_equal(stab_freq_hz(r1), f2, 1e-9 * f2);
-        assert_float_equal(stab_zeta(r1), z2, 1e-9);
-        assert_float_equal(r2->re, r, 1e-9);
+        /* as above; zeta = -Re/|lambda| errs by the eigenvalue's error over |lambda|:
+         * relative, floor 1e-12 for a zeta near 0 */
+        assert_close(stab_freq_hz(r0), f1, 1e-9, 0); /* keeps its identity */
+        assert_close(stab_zeta(r0), z1, 1e-9, 1e-12);
+        assert_close(stab_freq_hz(r1), f2, 1e-9, 0);
+        assert_close(stab_zeta(r1), z2, 1e-9, 1e-12);
+        assert_close(r2->re, r, 1e-9, 0);
         assert_true(r2->im == 0.0 && r0->im > 0.0 && r1->im > 0.0);
     }
     stab_result res;
@@ -232,16 +239,18 @@ static void test_boundaries(void **state)
     assert_int_equal(stab_boundary(&L, NULL, NULL, &res, err, sizeof err), 0);
     /* linear in q: the grid interpolation is exact */
     assert_true(res.flutter.found && !res.flutter.refined);
-    assert_float_equal(res.flutter.q_psf, 50.0, 1e-9);
-    assert_float_equal(res.flutter.freq_hz, 10.0, 1e-9);
-    assert_float_equal(L.mode_freq0[res.flutter.mode], 10.0, 1e-9);
+    /* interpolation between two grid points of LAPACK eigenvalues (~1e-14 relative):
+     * 1e-9 relative leaves margin */
+    assert_close(res.flutter.q_psf, 50.0, 1e-9, 0);
+    assert_close(res.flutter.freq_hz, 10.0, 1e-9, 0);
+    assert_close(L.mode_freq0[res.flutter.mode], 10.0, 1e-9, 0);
     assert_true(res.divergence.found);
-    assert_float_equal(res.divergence.q_psf, 80.0, 1e-9);
+    assert_close(res.divergence.q_psf, 80.0, 1e-9, 0);
     assert_float_equal(res.divergence.freq_hz, 0.0, 0);
     assert_true(L.root[(size_t)L.where[res.divergence.mode]].im == 0.0);
     /* the mode unstable at q 0 is reported as such, not as flutter at q 0 */
     assert_int_equal(res.n_unstable0, 1);
-    assert_float_equal(L.mode_freq0[res.unstable0[0]], 20.0, 1e-9);
+    assert_close(L.mode_freq0[res.unstable0[0]], 20.0, 1e-9, 0);
     assert_int_not_equal(res.unstable0[0], res.flutter.mode);
     stab_locus_free(&L);
 
@@ -251,15 +260,17 @@ static void test_boundaries(void **state)
     /* quadratic: grid interpolation is off by the chord error (49.94 between 49 and 56) */
     double zq49 = 0.05 - 0.00002 * 49 * 49, zq56 = 0.05 - 0.00002 * 56 * 56;
     double expect = 49 + 7 * zq49 / (zq49 - zq56);
-    assert_float_equal(res.flutter.q_psf, expect, 1e-9);
+    assert_close(res.flutter.q_psf, expect, 1e-9, 0);
     assert_true(fabs(res.flutter.q_psf - 50.0) > 0.03);
     /* refined on the model function: the exact crossings */
     quad.calls = 0;
     assert_int_equal(stab_boundary(&L, family_A, &quad, &res, err, sizeof err), 0);
     assert_true(res.flutter.refined && res.divergence.refined);
-    assert_float_equal(res.flutter.q_psf, 50.0, 1e-5);
-    assert_float_equal(res.flutter.freq_hz, 10.0, 1e-5);
-    assert_float_equal(res.divergence.q_psf, 80.0, 1e-5);
+    /* the refinement stops on a bracket 1e-7 relative wide (stability.c), not on
+     * rounding: 2e-7 relative of q; the frequency follows the mode across it */
+    assert_close(res.flutter.q_psf, 50.0, 2e-7, 0);
+    assert_close(res.flutter.freq_hz, 10.0, 1e-6, 0);
+    assert_close(res.divergence.q_psf, 80.0, 2e-7, 0);
     printf("    refined both crossings in %d model evaluations\n", quad.calls);
     assert_true(quad.calls < 60);
     stab_locus_free(&L);
@@ -349,8 +360,8 @@ static void test_flutter_partial(void **state)
     assert_int_equal(check_flutter(N, q, 15, family_A, &lin, &res), 13);
     assert_true(res.flutter.found && res.divergence.found && res.n_unstable0 == 1);
     assert_int_equal(check_flutter(N, q, 15, family_A, &quad, &res), 13);
-    assert_float_equal(res.flutter.q_psf, 50.0, 1e-5);
-    assert_float_equal(res.divergence.q_psf, 80.0, 1e-5);
+    assert_close(res.flutter.q_psf, 50.0, 2e-7, 0); /* refined: as in test_boundaries */
+    assert_close(res.divergence.q_psf, 80.0, 2e-7, 0);
 
     /* nothing is ever close to unstable: the first q alone is tracked, the rest scanned
      * once each for eigenvalues */
@@ -368,8 +379,8 @@ static void test_flutter_partial(void **state)
      * tracked through q 63 (10 points), nothing real is ever unstable above */
     assert_int_equal(check_flutter(NF, q, 15, filtered_A, &cross, &res), 10);
     assert_true(res.flutter.found && !res.divergence.found);
-    assert_float_equal(res.flutter.q_psf, 60.5, 1e-5);
-    assert_float_equal(res.flutter.freq_hz, 8.0, 1e-5);
+    assert_close(res.flutter.q_psf, 60.5, 2e-7, 0);
+    assert_close(res.flutter.freq_hz, 8.0, 1e-6, 0);
 }
 
 /* A failing model function's message comes back. */
