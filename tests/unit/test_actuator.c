@@ -19,6 +19,7 @@
 
 #include "actuator.h"
 #include "util.h"
+#include "testutil.h"
 
 static const double H = 1e-3; /* s, the standard 1 kHz sample */
 
@@ -197,7 +198,11 @@ static step_result big_step(const act_params *p, double step, long n1, long n2)
         if (k == n1 + nd)
             assert_true(sat != pos_out && fabs(pos) < p->pos_lim && (up ? rat < 0 : rat > 0));
     }
-    assert_true(fabs(pos) < 1e-6 && fabs(rat) < 1e-3 && sat == 0); /* returned to 0 */
+    /* returned to 0: the transient has decayed to 1e-7 of the step, the rate to 1e-7 of
+     * the step per sample (1e-6 deg and 1e-3 deg/s for 10 deg) */
+    assert_close_s(pos, 0.0, 1e-7, step);
+    assert_close_s(rat, 0.0, 1e-7, step / H);
+    assert_int_equal(sat, 0);
     act_destroy(a);
     return res;
 }
@@ -256,7 +261,7 @@ static void test_position_release(void **state)
         pmax = fmax(pmax, pos);
     }
     assert_true(pmax < p.pos_lim);
-    assert_true(fabs(pos - (p.pos_lim - 0.1)) < 1e-9);
+    assert_close(pos, p.pos_lim - 0.1, 1e-9, 0); /* settled onto the command */
     act_destroy(a);
 }
 
@@ -288,9 +293,11 @@ static void test_rate_release(void **state)
     assert_true(on && left);
     print_message("rate limit left at p = %.4f deg (sample), predicted %.4f deg\n", plast,
                   pstar);
-    assert_true(plast <= pstar + p.rate_lim * H / 10 + 1e-12); /* still held before p* */
+    /* still held before p* (a few ulps of u of rounding allowed) */
+    assert_true(plast <= pstar + p.rate_lim * H / 10 + 1e-13 * u);
     assert_true(plast + p.rate_lim * H > pstar);            /* and released in the next step */
-    assert_true(fabs(pos - u) < 1e-9 && sat == 0);
+    assert_close(pos, u, 1e-10, 0); /* settled onto the command */
+    assert_int_equal(sat, 0);
     act_destroy(a);
 }
 
@@ -377,7 +384,7 @@ static void test_limits_switch(void **state)
     }
     assert_int_equal(satany, 0);
     assert_true(pmax > 10); /* the linear part overshoots the command, far past 2 deg */
-    assert_true(fabs(pos - 10) < 1e-6);
+    assert_close(pos, 10, 1e-7, 0); /* settled onto the command */
     act_destroy(a);
 
     a = make(&p, 1, 1); /* on the limit, then limits off: the surface moves on */

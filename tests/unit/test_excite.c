@@ -16,6 +16,7 @@
 #include "excite.h"
 #include "rng.h"
 #include "util.h"
+#include "testutil.h"
 
 /* n samples of generator g into p, r, a (allocated; the caller frees). */
 static void run_gen(exc_gen *g, size_t n, double **p, double **r, double **a)
@@ -139,14 +140,16 @@ static void test_sweep_shape(void **state)
         else
             assert_true(p == 0 && r == 0 && a == 0);
     }
-    assert_float_equal(pmax, 0.3, 1e-4);
+    /* a sampled crest never passes the amplitude and, over 2500+ cycles, lands within
+     * ~1e-9 of it here; 3e-4 relative (the old 1e-4 deg) allows a coarser sampling */
+    assert_close(pmax, 0.3, 3e-4, 0);
     exc_free(&g);
     /* instantaneous frequency at the start: rate/amp at t=0 = 2 pi f0 */
     assert_int_equal(exc_parse(&g, "logsweep:HT:0.3:0.5-25", 10.0, h, 0, err, sizeof err), 0);
     assert_string_equal(g.target, "HT");
     assert_string_equal(g.surface, "HT"); /* the old name of the field */
     exc_next(&g, &p, &r, &a);
-    assert_float_equal(r / 0.3, 2 * M_PI * 0.5, 1e-9);
+    assert_close(r, 0.3 * 2 * M_PI * 0.5, 1e-12, 0); /* the analytic rate at t = 0 */
     exc_free(&g);
 }
 
@@ -166,8 +169,11 @@ static void test_windows(void **state)
                 assert_true(p == 0 && r == 0 && a == 0);
             } else {
                 double tau = (double)(k - 1000) * h;
-                assert_float_equal(p, 0.5 * sin(2 * M_PI * 5 * tau), 1e-12);
-                assert_float_equal(r, 0.5 * 2 * M_PI * 5 * cos(2 * M_PI * 5 * tau), 1e-9);
+                /* the generator's phase accumulates over the window: a few ulps of the
+                 * phase (~60 rad) times the amplitude; relative to the amplitudes */
+                assert_close_s(p, 0.5 * sin(2 * M_PI * 5 * tau), 1e-12, 0.5);
+                assert_close_s(r, 0.5 * 2 * M_PI * 5 * cos(2 * M_PI * 5 * tau), 1e-11,
+                               0.5 * 2 * M_PI * 5);
             }
         }
         exc_free(&g);
@@ -196,7 +202,7 @@ static void test_windows(void **state)
             assert_true(p == 0 && r == 0 && a == 0);
         sum2 += p * p;
     }
-    assert_float_equal(sqrt(sum2 / 4000), 0.3, 1e-12);
+    assert_close(sqrt(sum2 / 4000), 0.3, 1e-11, 0); /* a 4000-term sum: ~1e-13 relative */
     exc_free(&g);
 }
 
@@ -261,10 +267,12 @@ static void test_shapes(void **state)
     for (int k = 0; k < 1000; k++) {
         exc_next(&g, &p, &r, &a);
         double want = 0.7 * (2 / M_PI) * asin(sin(2 * M_PI * 5 * (double)k * h));
-        assert_float_equal(p, want, 1e-9);
+        /* asin(sin x) near the crest is ill-conditioned (~sqrt(eps)): 1e-9 of the
+         * amplitude; the slope is exact but for the rounding of 4 A F */
+        assert_close_s(p, want, 1e-9 / 0.7, 0.7);
         int ph = k % 200;
         if (ph != 50 && ph != 150)
-            assert_float_equal(r, (ph < 50 || ph > 150 ? 4 : -4) * 0.7 * 5, 1e-12);
+            assert_close(r, (ph < 50 || ph > 150 ? 4 : -4) * 0.7 * 5, 1e-13, 0);
         assert_true(a == 0);
     }
     exc_free(&g);
@@ -305,7 +313,7 @@ static void test_schroeder(void **state)
             sum2 += p * p;
         }
         double rms = sqrt(sum2 / 10000);
-        assert_float_equal(rms, 1, 1e-9);
+        assert_close(rms, 1, 1e-9, 0); /* a 10000-term sum of the scaled lines: ~1e-12 */
         crest[s] = pk / rms;
         print_message("%s: %zu lines, crest factor %.3f\n", specs[s], g.nlines, crest[s]);
         exc_free(&g);
@@ -378,7 +386,7 @@ static void test_multichannel(void **state)
         double sum2 = 0;
         for (size_t n = 0; n < N; n++)
             sum2 += x[j][n] * x[j][n];
-        assert_float_equal(sqrt(sum2 / (double)N), A, 1e-12); /* each target's RMS is AMP */
+        assert_close(sqrt(sum2 / (double)N), A, 1e-11, 0); /* each target's RMS is AMP */
     }
     double worst_cross = 0, worst_flat = 0, worst_off = 0, xcorr = 0;
     for (size_t k = 0; k < nb; k++) {
@@ -407,7 +415,7 @@ static void test_multichannel(void **state)
     assert_true(worst_cross < 1e-9);
     assert_true(worst_flat < 1e-9);
     assert_true(worst_off < 1e-9);
-    assert_true(fabs(xcorr / (double)N) < 1e-12);
+    assert_close_s(xcorr / (double)N, 0.0, 1e-10, A * A); /* rounding of a 4000-term sum */
     for (int j = 0; j < 2; j++) {
         free(x[j]);
         free(re[j]);
@@ -419,7 +427,7 @@ static void test_multichannel(void **state)
                                    sizeof err), 3);
     for (int j = 0; j < 3; j++) {
         assert_int_equal(g[j].nlines, 1);
-        assert_float_equal(g[j].w[0], 2 * M_PI * (1 + j) / T, 1e-12);
+        assert_close(g[j].w[0], 2 * M_PI * (1 + j) / T, 1e-14, 0);
         exc_free(&g[j]);
     }
     /* exc_parse refuses several targets, pointing to exc_parse_all */
@@ -445,7 +453,7 @@ static void test_noise(void **state)
     assert_int_equal(exc_parse(&g, "noise:FLAP:0.2:1-20", T, h, 42, err, sizeof err), 0);
     assert_int_equal(exc_parse(&g2, "noise:FLAP:0.2:1-20", T, h, 42, err, sizeof err), 0);
     assert_int_equal(g.nlines, (size_t)(20 * 8 - 8 + 1)); /* lines k/T from 1 to 20 Hz */
-    double *x = malloc(n * sizeof *x), sum = 0, sum2 = 0, maxdiff = 0;
+    double *x = malloc(n * sizeof *x), sum = 0, sum2 = 0, maxdiff = 0, pmax = 0;
     for (size_t k = 0; k < n; k++) {
         double p, r, a, p2, r2, a2;
         exc_next(&g, &p, &r, &a);
@@ -455,13 +463,17 @@ static void test_noise(void **state)
         for (size_t i = 0; i < g.nlines; i++)
             direct += g.a[i] * sin(g.w[i] * t + g.phase[i]);
         maxdiff = fmax(maxdiff, fabs(direct - p));
+        pmax = fmax(pmax, fabs(p));
         x[k] = p;
         sum += p;
         sum2 += p * p;
     }
-    assert_true(maxdiff < 1e-10);
-    assert_true(fabs(sum / (double)n) < 1e-9);
-    assert_float_equal(sqrt(sum2 / (double)n), 0.2, 1e-9);
+    /* the generator's table vs a direct sum of 153 sines with phases up to ~1e3 rad: a few
+     * ulps of the phase times the line amplitudes, ~1e-12 of the peak; 1e-10 leaves margin */
+    assert_close_s(maxdiff, 0.0, 1e-10, pmax);
+    /* whole periods of every line: the mean is zero to the rounding of the sum */
+    assert_close_s(sum / (double)n, 0.0, 1e-9, pmax);
+    assert_close(sqrt(sum2 / (double)n), 0.2, 1e-9, 0);
     /* power outside bins 8..160 */
     double *re = malloc(nb * sizeof *re), *im = malloc(nb * sizeof *im), in = 0, out = 0;
     dft(x, n, re, im);
@@ -511,19 +523,20 @@ static void test_randms(void **state)
     for (size_t i = 0; i < g.nlines; i++) {
         assert_true(g.phase[i] == 2 * M_PI * rng_uniform(&r));
         assert_true(g.a[i] == 0.2 * sqrt(2.0 / 153));
-        assert_float_equal(g.w[i], 2 * M_PI * (double)(8 + i) / T, 1e-12);
+        assert_close(g.w[i], 2 * M_PI * (double)(8 + i) / T, 1e-14, 0);
     }
-    double sum2 = 0, maxdiff = 0;
+    double sum2 = 0, maxdiff = 0, pmax = 0;
     for (size_t k = 0; k < 8000; k++) {
         double p, ra, a, t = (double)k * h, direct = 0;
         exc_next(&g, &p, &ra, &a);
         for (size_t i = 0; i < g.nlines; i++)
             direct += g.a[i] * sin(g.w[i] * t + g.phase[i]);
         maxdiff = fmax(maxdiff, fabs(direct - p));
+        pmax = fmax(pmax, fabs(p));
         sum2 += p * p;
     }
-    assert_true(maxdiff < 1e-10);
-    assert_float_equal(sqrt(sum2 / 8000), 0.2, 1e-9);
+    assert_close_s(maxdiff, 0.0, 1e-10, pmax); /* as in test_noise */
+    assert_close(sqrt(sum2 / 8000), 0.2, 1e-9, 0);
     exc_free(&g);
 }
 
@@ -606,11 +619,12 @@ static void test_input_file(void **state)
     assert_int_equal(f.nrow, 3);
     double p, r;
     exc_file_eval(&f, 0, 0.25, &p, &r);
-    assert_float_equal(p, 0.5, 1e-12);
-    assert_float_equal(r, 2.0, 1e-12);
+    /* linear interpolation between rows of ~1..2: a few ulps of the column's size */
+    assert_close(p, 0.5, 1e-14, 0);
+    assert_close(r, 2.0, 1e-14, 0);
     exc_file_eval(&f, 1, 1.5, &p, &r);
-    assert_float_equal(p, 0.0, 1e-12);
-    assert_float_equal(r, -2.0, 1e-12);
+    assert_close_s(p, 0.0, 1e-14, 1.0);
+    assert_close(r, -2.0, 1e-14, 0);
     exc_file_eval(&f, 0, 2.5, &p, &r);
     assert_true(p == 0 && r == 0);
     exc_file_free(&f);

@@ -19,6 +19,7 @@
 #include "rng.h"
 #include "spectral.h"
 #include "util.h"
+#include "testutil.h"
 
 static const double FS = 1000.0; /* Hz */
 
@@ -27,13 +28,18 @@ static void test_windows(void **state)
     (void)state;
     double w[8];
     assert_int_equal(spec_window(SPEC_HANN, 8, w), 0);
-    /* periodic Hann of 8: 0.5 - 0.5 cos(2 pi j / 8); w[0] = 0, w[4] = 1, symmetric about 4 */
-    assert_true(fabs(w[0]) < 1e-15 && fabs(w[4] - 1) < 1e-15);
-    assert_true(fabs(w[2] - 0.5) < 1e-15 && fabs(w[1] - w[7]) < 1e-15);
+    /* periodic Hann of 8: 0.5 - 0.5 cos(2 pi j / 8); w[0] = 0, w[4] = 1, symmetric about 4.
+     * A few cosines: a few ulps of the window's peak, 1 */
+    assert_close_s(w[0], 0.0, 1e-15, 1.0);
+    assert_close_s(w[4], 1.0, 1e-15, 1.0);
+    assert_close_s(w[2], 0.5, 1e-15, 1.0);
+    assert_close_s(w[1], w[7], 1e-15, 1.0);
     assert_int_equal(spec_window(SPEC_HAMMING, 8, w), 0);
-    assert_true(fabs(w[0] - 0.08) < 1e-15 && fabs(w[4] - 1) < 1e-15);
+    assert_close_s(w[0], 0.08, 1e-15, 1.0);
+    assert_close_s(w[4], 1.0, 1e-15, 1.0);
     assert_int_equal(spec_window(SPEC_BLACKMAN, 8, w), 0);
-    assert_true(fabs(w[0]) < 1e-15 && fabs(w[4] - 1) < 1e-15);
+    assert_close_s(w[0], 0.0, 1e-15, 1.0);
+    assert_close_s(w[4], 1.0, 1e-15, 1.0);
     assert_int_equal(spec_window(SPEC_BOXCAR, 8, w), 0);
     assert_true(w[3] == 1.0);
     assert_int_equal(spec_window(99, 8, w), -1);
@@ -52,15 +58,15 @@ static void test_detrend(void **state)
     for (int i = 0; i < 9; i++)
         x[i] = 3.0 + 0.25 * i;
     spec_detrend(SPEC_DETREND_LINEAR, x, 9);
-    for (int i = 0; i < 9; i++)
-        assert_true(fabs(x[i]) < 1e-14);
+    for (int i = 0; i < 9; i++) /* a least-squares line of 9 points ~3..5: ulps of 5 */
+        assert_close_s(x[i], 0.0, 1e-14, 5.0);
     for (int i = 0; i < 9; i++)
         x[i] = 2.0 + (i % 2);
     spec_detrend(SPEC_DETREND_CONSTANT, x, 9);
     double s = 0;
     for (int i = 0; i < 9; i++)
         s += x[i];
-    assert_true(fabs(s) < 1e-14);
+    assert_close_s(s, 0.0, 1e-15, 9 * 3.0); /* 9 terms of ~2..3 */
 }
 
 /* A sine of amplitude A: the PSD integrated over the lines (times df) is A^2 / 2. */
@@ -152,7 +158,7 @@ static void test_cross_delay(void **state)
     double *p = malloc(nf * sizeof *p);
     assert_int_equal(spec_welch_psd(w, x + d, n, p, err, sizeof err), 0);
     for (size_t k = 0; k < nf; k++)
-        assert_true(fabs(p[k] - pxx[k]) <= 1e-12 * pxx[k]);
+        assert_close(p[k], pxx[k], 1e-12, 0); /* the same FFTs (FFTW), another path */
     free(p);
     free(pxx);
     free(pyy);

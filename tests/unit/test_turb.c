@@ -21,6 +21,7 @@
 #include "rng.h"
 #include "turb.h"
 #include "util.h"
+#include "testutil.h"
 
 enum { NSTEP = 3000 };
 static const double RATE = 1000.0, MACH = 0.5, Q = 100.0; /* Hz, -, psf */
@@ -266,7 +267,10 @@ static void test_bad_arguments(void **state)
         assert_int_equal(d.api->configure(d.inst, RATE, 0.0, 0.0, err, sizeof err), SAREC_OK);
         for (int k = 0; k < 600; k++)
             assert_int_equal(d.api->step(d.inst, 1.0, &wg, &wgd), SAREC_OK);
-        assert_true(fabs(wg) < 1e-12 && fabs(wgd) < 1e-9);
+        /* quiet: zero to 1e-12 of ~1 ft/s (sigma_w is 0.8 ft/s at the test condition), and
+         * wgdot, (2/h) times a difference of wg, to 1e-12 of 2/h x 1 ft/s */
+        assert_close_s(wg, 0.0, 1e-12, 1.0);
+        assert_close_s(wgd, 0.0, 1e-12, 2.0 * RATE);
         direct_close(&d);
     }
 }

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "sarec_plugin.h"
+#include "testutil.h"
 #include "stdchan.h"
 
 enum { NX = 6, NU = 5, NY = 5 };
@@ -209,7 +210,9 @@ static void test_q0_in_vacuo(void **state)
     for (int i = 0; i < NX; i++) {
         if (wi[i] > 1e-8 * wt && no < 2) {
             osc[no++] = wi[i];
-            assert_true(fabs(wr[i]) < 1e-9 * wt);   /* undamped */
+            /* undamped: Re 0 to LAPACK's rounding, a few ulps of |A| ~ wt^2, which is
+             * ~1e-13 of wt in Re; 1e-9 of wt leaves margin */
+            assert_close_s(wr[i], 0.0, 1e-9, wt);
         } else if (wi[i] == 0.0 && nr < 2) {
             real[nr++] = wr[i];
         }
@@ -228,11 +231,14 @@ static void test_q0_in_vacuo(void **state)
     }
     printf("    in vacuo: %.4f Hz and %.4f Hz (uncoupled %.1f and %.1f)\n", osc[0] / (2 * PI),
            osc[1] / (2 * PI), HP_SIGMA * ftheta, ftheta);
-    assert_true(fabs(osc[0] / sqrt(lam[0]) - 1.0) < 1e-10);
-    assert_true(fabs(osc[1] / sqrt(lam[1]) - 1.0) < 1e-10);
+    /* dgeev of the plugin's A against dsygv of K, M here: two LAPACK routines, ~1e-14
+     * relative apart on any kernel; 1e-10 leaves margin.  The lag roots are decoupled
+     * (a diagonal block): a few ulps. */
+    assert_close(osc[0], sqrt(lam[0]), 1e-10, 0);
+    assert_close(osc[1], sqrt(lam[1]), 1e-10, 0);
     double U = mach * asound;
-    assert_true(fabs(real[0] / (-0.0455 * U / b) - 1.0) < 1e-12);
-    assert_true(fabs(real[1] / (-0.3 * U / b) - 1.0) < 1e-12);
+    assert_close(real[0], -0.0455 * U / b, 1e-12, 0);
+    assert_close(real[1], -0.3 * U / b, 1e-12, 0);
     /* No air: the inputs move nothing, the loads are zero. */
     for (int j = 0; j < NX * NU; j++)
         if (j / NU < 4)
@@ -264,17 +270,20 @@ static void test_static_flap_and_gust(void **state)
     at(f, inst, mach, q, &p);
 
     /* G = D - C A^-1 B. */
-    double A[NX * NX], X[NX * NU], G[NY * NU];
+    double A[NX * NX], X[NX * NU], G[NY * NU], Gs[NY * NU];
     lapack_int ipiv[NX];
     memcpy(A, p.A, sizeof A);
     memcpy(X, p.B, sizeof X);
     assert_int_equal(LAPACKE_dgesv(LAPACK_ROW_MAJOR, NX, NU, A, NX, ipiv, X, NU), 0);
     for (int i = 0; i < NY; i++)
         for (int j = 0; j < NU; j++) {
-            double s = p.D[i * NU + j];
-            for (int k = 0; k < NX; k++)
+            double s = p.D[i * NU + j], sa = fabs(s);
+            for (int k = 0; k < NX; k++) {
                 s -= p.C[i * NX + k] * X[k * NU + j];
+                sa += fabs(p.C[i * NX + k] * X[k * NU + j]);
+            }
             G[i * NU + j] = s;
+            Gs[i * NU + j] = sa; /* the size of the terms that cancel */
         }
 
     double U = mach * asound, P = 1.0 / sqrt(1.0 - mach * mach);
@@ -291,13 +300,17 @@ static void test_static_flap_and_gust(void **state)
     printf("    static: flap effectiveness %.4f; lift %.3f lbf/deg flap, %.3f lbf per ft/s "
            "gust\n", clb / (2.0 * PI), G[OUT_LIFT * NU + IN_POS], G[OUT_LIFT * NU + IN_WG]);
     assert_true(fabs(clb / (2.0 * PI) - 0.5498) < 1e-4);
-    assert_true(fabs(G[OUT_LIFT * NU + IN_POS] / (span * Lb * deg) - 1.0) < 1e-9);
-    assert_true(fabs(G[OUT_MOM * NU + IN_POS] / (span * kt * thb * deg) - 1.0) < 1e-9);
-    assert_true(fabs(G[OUT_LIFT * NU + IN_WG] / (span * Lw) - 1.0) < 1e-9);
-    assert_true(fabs(G[OUT_MOM * NU + IN_WG] / (span * kt * thw) - 1.0) < 1e-9);
-    for (int i = OUT_LEZ; i <= OUT_TEZ; i++)     /* a steady state does not accelerate */
+    /* G from an LU solve (LAPACK) against the closed form: rounding times cond(A), ~1e-13
+     * relative on any kernel; 1e-9 leaves margin */
+    assert_close(G[OUT_LIFT * NU + IN_POS], span * Lb * deg, 1e-9, 0);
+    assert_close(G[OUT_MOM * NU + IN_POS], span * kt * thb * deg, 1e-9, 0);
+    assert_close(G[OUT_LIFT * NU + IN_WG], span * Lw, 1e-9, 0);
+    assert_close(G[OUT_MOM * NU + IN_WG], span * kt * thw, 1e-9, 0);
+    /* a steady state does not accelerate: D and C A^-1 B cancel, to the rounding of the
+     * terms that cancel (1e-12 of their size) */
+    for (int i = OUT_LEZ; i <= OUT_TEZ; i++)
         for (int j = 0; j < NU; j++)
-            assert_true(fabs(G[i * NU + j]) < 1e-12);
+            assert_close_s(G[i * NU + j], 0.0, 1e-12, Gs[i * NU + j]);
     /* But the accelerometers feel the flap and gust accelerations directly. */
     for (int i = OUT_LEZ; i <= OUT_TEZ; i++) {
         assert_true(p.D[i * NU + IN_ACC] != 0.0);

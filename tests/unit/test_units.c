@@ -14,25 +14,27 @@
 #include "stdchan.h"
 #include "units.h"
 #include "util.h"
+#include "testutil.h"
 
 static void test_factors(void **state)
 {
     double f;
     char err[UTIL_ERRLEN];
     assert_int_equal(units_factor("m/s^2", "g", &f, err, sizeof err), 0);
-    assert_float_equal(f, 1 / 9.80665, 1e-15);
+    /* a factor is a product of one or two table constants: a few ulps, relative */
+    assert_close(f, 1 / 9.80665, 1e-15, 0);
     assert_int_equal(units_factor("ft/s^2", "g", &f, err, sizeof err), 0);
-    assert_float_equal(f, 0.3048 / 9.80665, 1e-15);
+    assert_close(f, 0.3048 / 9.80665, 1e-15, 0);
     assert_int_equal(units_factor("in/s^2", "g", &f, err, sizeof err), 0);
-    assert_float_equal(f, 0.0254 / 9.80665, 1e-15);
+    assert_close(f, 0.0254 / 9.80665, 1e-15, 0);
     assert_int_equal(units_factor("rad", "deg", &f, err, sizeof err), 0);
-    assert_float_equal(f, 57.29577951308232, 1e-12);
+    assert_close(f, 57.29577951308232, 1e-15, 0);
     assert_int_equal(units_factor("rad/s^2", "deg/s^2", &f, err, sizeof err), 0);
-    assert_float_equal(f, 57.29577951308232, 1e-12);
+    assert_close(f, 57.29577951308232, 1e-15, 0);
     assert_int_equal(units_factor("strain", "microstrain", &f, err, sizeof err), 0);
-    assert_float_equal(f, 1e6, 1e-6);
+    assert_close(f, 1e6, 1e-15, 0);
     assert_int_equal(units_factor("N-m", "in-lbf", &f, err, sizeof err), 0);
-    assert_float_equal(f, 8.850745791327183, 1e-12);
+    assert_close(f, 8.850745791327183, 1e-15, 0);
     assert_int_equal(units_factor("g", "g", &f, err, sizeof err), 0);
     assert_true(f == 1.0);
     assert_int_equal(units_factor("deg", "g", &f, err, sizeof err), -1);
