@@ -20,7 +20,7 @@ def run(*args, check=True, **kw):
     return p
 
 
-def close(a, b, rtol, atol_floor=0.0, what="values", scale=None):
+def close(a, b, rtol, atol_floor=0.0, what="values", scale=None, quiet=False):
     """Assert that a and b (numbers or arrays of one shape, real or complex) agree:
     max |a - b| <= max(rtol * S, atol_floor), S the largest magnitude among the compared
     values (or scale, when the natural size of the quantity is something else, e.g. a
@@ -28,7 +28,8 @@ def close(a, b, rtol, atol_floor=0.0, what="values", scale=None):
     numbers happen to be, nor on which BLAS/LAPACK kernel did the sums, only on the relative
     rounding of the computation; the floor keeps values that should be zero (where the
     relative difference means nothing) from failing on a few ulps of the scale.  Prints
-    what was compared, returns the relative difference max |a - b| / S."""
+    what was compared (unless quiet; a failure always says), returns the relative
+    difference max |a - b| / S."""
     a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape and a.ndim and b.ndim:
         raise AssertionError(f"{what}: shapes differ, {a.shape} vs {b.shape}")
@@ -39,8 +40,9 @@ def close(a, b, rtol, atol_floor=0.0, what="values", scale=None):
     s = float(max(np.abs(a).max(), np.abs(b).max())) if scale is None else float(scale)
     bound = max(rtol * s, atol_floor)
     rel = err / s if s > 0 else (0.0 if err == 0 else float("inf"))
-    print(f"{what}: max |diff| {err:.3g}, scale {s:.3g}, relative {rel:.3g} "
-          f"(bound {bound:.3g} = max({rtol:g} x scale, {atol_floor:g}))")
+    if not quiet:
+        print(f"{what}: max |diff| {err:.3g}, scale {s:.3g}, relative {rel:.3g} "
+              f"(bound {bound:.3g} = max({rtol:g} x scale, {atol_floor:g}))")
     if not err <= bound:
         i = int(np.argmax(np.where(np.isnan(d), np.inf, d))) if d.ndim else 0
         raise AssertionError(f"{what}: max |diff| {err:.6g} > bound {bound:.6g} "

@@ -1,6 +1,7 @@
 """t_sigma.py -- `sarec sigma` against numpy: the singular values of I + L(e^{jwh}) of the
 loop built independently in t_stability.py (broken at the controls and at the sensors),
-to 1e-8; and for the SISO FSS law the link to the margins: min over w of |1 + L| equals
+to 1e-7 of the largest sigma (sarec's Hessenberg response and numpy's solve differ by up to
+~3e-9 of it, depending on the OpenBLAS kernel); and for the SISO FSS law the link to the margins: min over w of |1 + L| equals
 1 / max |S| (S = 1 / (1 + L)), is at most |1 - 10^(-GM/20)| and 2 sin(|PM| / 2), and the
 q with the smaller sigma_min is the one with the smaller gain margin.
 """
@@ -32,9 +33,14 @@ for path, law in cases:
         L = ts.frf(*ABC, f)
         k = L.shape[1]
         s = np.array([np.linalg.svd(np.eye(k) + x, compute_uv=False) for x in L])
-        e = max(np.abs(smin - s[:, -1]).max(), np.abs(smax - s[:, 0]).max())
-        print(f"{law['name']} at the {at} ({k}x{k}): max |sigma_sarec - sigma_numpy| = {e:.3g}")
-        assert e < 1e-8, e
+        # L = C (zI - A)^-1 B through ~100 states whose B and C scales differ widely:
+        # the two programs' sums (and OpenBLAS kernels: Haswell vs Prescott) differ by up to
+        # ~3e-9 of the largest sigma (the 2x2 sensor loop); 1e-7 leaves margin, and a
+        # wrong loop (a sign, a factor) is off by O(1)
+        sig = np.concatenate([smin, smax])
+        st.close(smin, s[:, -1], 1e-7, 0, f"{law['name']} at the {at} ({k}x{k}): sigma_min",
+                 scale=np.abs(sig).max())
+        st.close(smax, s[:, 0], 1e-7, 0, f"{law['name']} at the {at} ({k}x{k}): sigma_max")
 
 # SISO: sigma_min, sensitivity and margins
 path, law = ts.siso_fss(0.95)
@@ -51,8 +57,11 @@ for qq in (0.6 * qf, 1.2 * qf):
           f"{1 / Smax:.6f}; GM {gm:.3f} dB -> |1 - 10^(-GM/20)| = "
           f"{abs(1 - 10 ** (-gm / 20)):.6f}; PM {pm:.2f} deg -> 2 sin(|PM|/2) = "
           f"{2 * np.sin(np.radians(abs(pm)) / 2):.6f}")
-    assert abs(m - 1 / Smax) < 1e-8
-    assert m <= abs(1 - 10 ** (-gm / 20)) + 1e-6 and m <= 2 * np.sin(np.radians(abs(pm)) / 2) + 1e-6
+    st.close(m, 1 / Smax, 1e-7, 0, f"q {qq:.2f}: min sigma vs 1 / max |S|")  # as above
+    # bounds (the margins' points are on the curve whose minimum m is): slack 1e-6
+    # relative for the margins' printed digits and the root finders' tolerances
+    gb, pb = abs(1 - 10 ** (-gm / 20)), 2 * np.sin(np.radians(abs(pm)) / 2)
+    assert m <= gb * (1 + 1e-6) and m <= pb * (1 + 1e-6), (m, gb, pb)
     res[qq] = (m, abs(gm))
 (m1, g1), (m2, g2) = res.values()
 assert (m1 < m2) == (g1 < g2), res

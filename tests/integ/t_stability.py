@@ -3,12 +3,13 @@ discrete closed loop in numpy/scipy, built here from the plant matrices (tools/p
 
   * plant: the RK4 map Phi, Gamma of one step (plant.h), model interpolated in q;
   * actuators: the 3rd-order linear part as the 10 RK4 substeps per sample the simulation
-    integrates (roots to 1e-8), and also as scipy cont2discrete(zoh) (roots to 1e-7: the
-    two maps differ by ~1e-9), behind a delay line of round(delay / h) samples;
+    integrates (roots to 1e-8 of the largest |z|), and also as scipy cont2discrete(zoh)
+    (roots to 1e-7: the two maps differ by ~1e-9), behind a delay line of round(delay / h)
+    samples;
   * law: scipy cont2discrete(bilinear); the junction's one-sample delay, CMD = -CLO_{k-1}.
 
 Checks: every closed-loop root with |z| > 0.2 at two q (below and above the open-loop
-flutter q) to 1e-8; the SISO margins (the loop's phase at the gain-margin frequency is
+flutter q) to 1e-8 relative; the SISO margins (the loop's phase at the gain-margin frequency is
 180 deg and -20 log10 |L| the gain margin; |L| = 1 at the phase-margin frequency), and no
 smaller margin on a fine grid; the shipped M 0.95 SISO FSS law keeps the loop stable up to
 1.25 x the open-loop flutter q of `sarec flutter --csv`; bad laws are refused with a
@@ -48,7 +49,7 @@ def read_act():
 
 def model_at(pl, mach, q):
     im = int(np.argmin(np.abs(pl["mach"] - mach)))
-    assert abs(pl["mach"][im] - mach) < 1e-9, "test uses grid Mach only"
+    assert abs(pl["mach"][im] - mach) <= 1e-12 * mach, "test uses grid Mach only"
     qs, nq = pl["q_psf"], len(pl["q_psf"])
     j = int(np.clip(np.searchsorted(qs, q), 1, nq - 1))
     t = (q - qs[j - 1]) / (qs[j] - qs[j - 1])
@@ -159,7 +160,8 @@ def shipped(pred):
 
 
 def siso_fss(mach):
-    got = shipped(lambda d: d["function"] == "FSS" and abs(d["design_mach"] - mach) < 1e-9
+    got = shipped(lambda d: d["function"] == "FSS"
+                  and abs(d["design_mach"] - mach) <= 1e-12 * mach
                   and len(d["sensors"]) == 1 and len(d["controls"]) == 1)
     assert got, f"no SISO FSS law for Mach {mach}"
     return got[0]
@@ -167,6 +169,15 @@ def siso_fss(mach):
 
 def rows(out):
     return list(csv.DictReader(io.StringIO(out)))
+
+
+def same_roots(zc, zp, rtol, what):
+    """Every root of zp (numpy's, |z| > 0.2) against the nearest of sarec's zc, relative to
+    the largest |z| (~1): eigenvalues of the ~100-state closed loop move by ~1e-10 between
+    two LAPACK orderings (kernels), more than that only for a wrong loop."""
+    big = zp[np.abs(zp) > 0.2]
+    near = np.array([zc[np.argmin(np.abs(zc - z))] for z in big])
+    return st.close(near, big, rtol, 0, what)
 
 
 def main():
@@ -179,15 +190,14 @@ def main():
         out = st.run("stability", PLANT, "--law", path, "--mach", 0.95, "--q-from", q, "--q-to", q,
                      "--q-step", 1, "--roots").stdout
         zc = np.array([float(r["z_re"]) + 1j * float(r["z_im"]) for r in rows(out)])
+        # rk4: the same map as sarec's, rounding apart (~1e-10 relative: the closed loop's
+        # eigenvalues are ill-conditioned); zoh: another actuator map, ~1e-9 apart
         for act, tol in (("rk4", 1e-8), ("zoh", 1e-7)):
             F, Bc, Cc, _, _ = loop_parts(pl, law, 0.95, q, act)
             zp = np.linalg.eigvals(F - Bc @ Cc)
             assert len(zc) == len(zp), (len(zc), len(zp))
-            big = zp[np.abs(zp) > 0.2]
-            err = max(np.min(np.abs(zc - z)) for z in big)
-            print(f"q {q:.2f}, actuator {act}: {len(big)} roots |z| > 0.2, max |z_sarec - "
-                  f"z_python| = {err:.3g}, rho {np.abs(zp).max():.6f}")
-            assert err < tol, err
+            same_roots(zc, zp, tol, f"q {q:.2f}, actuator {act}: {np.sum(np.abs(zp) > 0.2)} "
+                       f"roots |z| > 0.2 (rho {np.abs(zp).max():.6f}), z_sarec vs z_python")
     # margins at 0.9 qf
     q = 0.9 * qf
     r = rows(st.run("stability", PLANT, "--law", path, "--mach", 0.95, "--q-from", q, "--q-to", q,
@@ -200,12 +210,14 @@ def main():
     print(f"GM {gm:.4f} dB at {gf:.4f} Hz (python: {-20 * np.log10(abs(Lg)):.4f} dB, phase "
           f"{np.degrees(np.angle(Lg)):.4f} deg); PM {pm:.4f} deg at {pf:.4f} Hz (python |L| "
           f"{abs(Lp):.8f}, {180 + np.degrees(np.angle(Lp)):.4f} deg)")
-    assert abs(abs(np.degrees(np.angle(Lg))) - 180) < 1e-4
-    assert abs(-20 * np.log10(abs(Lg)) - gm) < 1e-6
-    assert abs(abs(Lp) - 1) < 1e-7
+    # at sarec's crossing frequencies (printed to 12 digits): its root finder and the
+    # rounding of the loop leave <= 4e-10 relative on any of three OpenBLAS kernels; 1e-7
+    st.close(abs(np.degrees(np.angle(Lg))), 180.0, 1e-7, 0, "phase at the GM frequency, deg")
+    st.close(-20 * np.log10(abs(Lg)), gm, 1e-7, 0, "gain margin, dB")
+    st.close(abs(Lp), 1.0, 1e-7, 0, "|L| at the PM frequency")
     ppm = 180 + np.degrees(np.angle(Lp))
     ppm = ppm - 360 if ppm > 180 else ppm
-    assert abs(ppm - pm) < 1e-4
+    st.close(ppm, pm, 1e-7, 0, "phase margin, deg")
     f = np.geomspace(0.1, 499.0, 4000)
     L = frf(*ABC, f)[:, 0, 0]
     from scipy.optimize import brentq
@@ -217,7 +229,9 @@ def main():
            (brentq(lambda x: abs(L1(x)) - 1, f[i], f[i + 1], xtol=1e-12)
             for i in range(len(f) - 1) if (abs(L[i]) > 1) != (abs(L[i + 1]) > 1))]
     print(f"python grid + brentq: GM {min(gms, key=abs):.6f} dB, PM {min(pms, key=abs):.6f} deg")
-    assert abs(min(gms, key=abs) - gm) < 1e-5 and abs(min(pms, key=abs) - pm) < 1e-4
+    # brentq to 1e-12 Hz on numpy's loop: as above
+    st.close(min(gms, key=abs), gm, 1e-7, 0, "smallest GM on the grid, dB")
+    st.close(min(pms, key=abs), pm, 1e-7, 0, "smallest PM on the grid, deg")
     assert abs(gm) > 3, "the design point should have a gain margin"
     # stable up to 1.25 qf; the summary reports a closed-loop flutter q (if any) beyond it
     q1 = 1.25 * qf
@@ -230,7 +244,9 @@ def main():
     print(p.stderr.strip())
     assert f"open-loop   flutter q {qf:.2f}" in p.stderr or "open-loop   flutter q" in p.stderr
     olq = float(p.stderr.split("open-loop   flutter q")[1].split()[0])
-    assert abs(olq - qf) < 0.05, (olq, qf)   # the discrete plant alone agrees with `flutter`
+    # the discrete plant alone agrees with `flutter` (the continuous model): RK4 at 1 kHz
+    # moves the crossing by 5e-5 of q
+    st.close(olq, qf, 8e-4, 0, "open-loop flutter q, discrete vs continuous")
     # the MIMO laws: eigenvalues too
     for path2, law2 in shipped(lambda d: len(d["controls"]) > 1)[:1]:
         out = st.run("stability", PLANT, "--law", path2, "--mach", 0.95, "--q-from", q, "--q-to",
@@ -238,9 +254,7 @@ def main():
         zc = np.array([float(r["z_re"]) + 1j * float(r["z_im"]) for r in rows(out)])
         F, Bc, Cc, _, _ = loop_parts(pl, law2, 0.95, q)
         zp = np.linalg.eigvals(F - Bc @ Cc)
-        err = max(np.min(np.abs(zc - z)) for z in zp[np.abs(zp) > 0.2])
-        print(f"{law2['name']}: max root difference {err:.3g}")
-        assert err < 1e-8
+        same_roots(zc, zp, 1e-8, f"{law2['name']}: closed-loop roots")  # as above (rk4)
         r = rows(st.run("stability", PLANT, "--law", path2, "--mach", 0.95, "--q-from", q,
                         "--q-to", q, "--q-step", 1, "--csv").stdout)[0]
         assert r["gain_margin_db"] == "" and r["phase_margin_deg"] == ""
