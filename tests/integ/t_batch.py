@@ -78,8 +78,9 @@ for k, ((q, law, seed), r, s) in enumerate(zip(cases, idx, summ)):
                       ("peak_FLAPPOS", np.abs(ch["FLAPPOS"]).max()),
                       ("peak_FLAPRAT", np.abs(ch["FLAPRAT"]).max()),
                       ("sat_FLAP_s", np.count_nonzero((ch["FLAPSATP"] != 0) | (ch["FLAPSATR"] != 0)) / 1000.0)):
-        got = float(s[col])
-        assert abs(got - want) <= 1e-12 * max(abs(want), 1e-300), (r["case"], col, got, want)
+        # sarec's running sums vs numpy's pairwise ones over 2000 samples: ~1e-14 relative
+        # (a count is exact, 0 stays 0)
+        st.close(float(s[col]), want, 1e-12, 0, f"{r['case']} {col}", quiet=True)
 # the closed loop acts: the laws differ, so the records differ
 assert not np.array_equal(data["c0000"]["FLAPCMD"], data["c0003"]["FLAPCMD"])
 # seeds differ
@@ -92,8 +93,10 @@ for g, row in enumerate(seeds):
     assert row["settings"] == f"q={q} law1={law}" and row["n"] == "3", row
     ks = [f"c{3 * g + i:04d}" for i in range(3)]
     x = np.array([np.sqrt(np.mean(data[k]["TSTEZ"] ** 2)) for k in ks])
-    assert abs(float(row["rms_TSTEZ_mean"]) - x.mean()) < 1e-12 * x.mean()
-    assert abs(float(row["rms_TSTEZ_std"]) - x.std(ddof=1)) < 1e-9 * x.std(ddof=1)
+    # a mean of three: a few ulps; the std differences them, ~1e-14 of the std here
+    # (the RMS are 3-10x the std): 1e-9 of it leaves margin
+    st.close(float(row["rms_TSTEZ_mean"]), x.mean(), 1e-12, 0, f"group {g} RMS mean")
+    st.close(float(row["rms_TSTEZ_std"]), x.std(ddof=1), 1e-9, 0, f"group {g} RMS std")
 print("local run: 12 records, index, summary and seed statistics agree with h5py/numpy")
 
 # --psd across seeds
@@ -102,8 +105,10 @@ psd = np.genfromtxt("t.plan.d/psd-TSTEZ.csv", delimiter=",", names=True)
 from scipy import signal  # noqa: E402
 P = np.array([signal.welch(data[f"c{i:04d}"]["TSTEZ"], fs=1000, nperseg=1024)[1]
               for i in range(3)])
-assert np.allclose(psd["g1_mean"], P.mean(0), rtol=1e-9, atol=0)
-assert np.allclose(psd["g1_std"][1:], P.std(0, ddof=1)[1:], rtol=1e-6, atol=0)
+# FFTW vs scipy's FFT: ~1e-12 of the peak line (t_psd.py); the std of three differences
+# them: 1e-9 of the largest std; line 0 (DC, detrended to ~0) left out of the std as before
+st.close(psd["g1_mean"], P.mean(0), 1e-9, 0, "psd across seeds: mean")
+st.close(psd["g1_std"][1:], P.std(0, ddof=1)[1:], 1e-9, 0, "psd across seeds: std")
 print("psd across seeds agrees with scipy.signal.welch")
 
 # ---- shards into one dir, then --merge

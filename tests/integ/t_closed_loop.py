@@ -87,9 +87,8 @@ assert np.abs(clo1).max() > 1e-3 and np.abs(clo2).max() > 1e-3
 pred = exc.copy()
 pred[5000:12000] -= clo1[4999:11999]
 pred[12000:] -= clo2[11999:-1]
-err = np.abs(cmd - pred).max()
-print(f"junction: max |CMD - (EXC - CLO_sel[k-1])| = {err:.3g} deg")
-assert err < 1e-12
+# one subtraction in sarec and here: a few ulps of the largest signal
+st.close(cmd, pred, 1e-14, 0, "junction: CMD vs EXC - CLO_sel[k-1], deg")
 
 # ---- both laws against scipy, in standard units, sensors from the record
 u = np.stack([s["TSTEZ"], s["TSLEZ"]], axis=1)
@@ -99,9 +98,8 @@ for k, clo in ((1, clo1), (2, clo2)):
     Bs, Cs, Ds = B / f_y, f_u[:, None] * C, f_u[:, None] * D / f_y
     Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, Bs, Cs, Ds), H, method="bilinear")
     _, y, _ = signal.dlsim((Ad, Bd, Cd, Dd, H), u)
-    e = np.abs(y[:, 0] - clo).max() / np.abs(clo).max()
-    print(f"SYS{k}: max |CLO - scipy| / max |CLO| = {e:.3g}")
-    assert e < 1e-9, e
+    # Tustin by LU (LAPACK) vs scipy's, 20000 steps of a 2-state law: ~1e-12 relative
+    st.close(clo, y[:, 0], 1e-9, 0, f"SYS{k}: CLO vs scipy dlsim")
 # after the sensor path opens the laws' outputs decay
 assert np.abs(clo1[19000:]).max() < 1e-3 * np.abs(clo1).max()
 
@@ -121,10 +119,10 @@ with h5py.File("sat.h5", "r") as f:
                                                    "FLAPSATR"))
 print(f"pulse: max POS {pos.max():.6f} deg, {int((satp == 1).sum())} samples on the upper "
       f"position limit, {int((satr != 0).sum())} on a rate limit")
-assert pos.max() <= 2.0 + 1e-12, pos.max()
+assert pos.max() <= 2.0 * (1 + 1e-14), pos.max()   # the limit, to a few ulps
 on = satp == 1
 assert on.sum() > 100
-assert np.all(np.abs(pos[on] - 2.0) < 1e-12)
+st.close(pos[on], 2.0, 1e-14, 0, "POS on the position limit")
 assert np.all(rat[on] == 0) and np.all(acc[on] == 0)
 assert (satr != 0).sum() > 0
 assert set(np.unique(satp)) <= {-1.0, 0.0, 1.0}

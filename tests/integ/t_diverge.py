@@ -23,7 +23,9 @@ with h5py.File("up.h5", "r") as f:
 last = ev[-1]
 val = last["new"].decode() if isinstance(last["new"], bytes) else last["new"]
 print(f"status {status!r}, {n} samples, last event {val!r} at {last['t']}")
-assert val == "diverged" and abs(last["t"] - t_div) < 1e-9
+assert val == "diverged"
+# the status prints t to the ms and t is a whole ms: equal but for parsing's rounding
+st.close(last["t"], t_div, 1e-12, 0, "event time vs status time")
 assert 0.5 < t_div < 20 and n >= int(t_div * 1000)
 k = int(round(t_div * 1000))
 assert acc[k] > 1e4 and acc[k - 1] <= 1e4        # the first sample over 10,000 g

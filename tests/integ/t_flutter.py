@@ -48,9 +48,13 @@ for extra in ([], ["--no-refine"]):
     print(f"(a) typsec M 0.5 {extra or 'refined'}: flutter q {q:.3f} psf, {f:.3f} Hz, mode "
           f"{r[0]['mode']} ({r[0]['mode_freq0_hz']} Hz at q 0, {r[0]['mode_state']}), "
           f"divergence {r[0]['divergence_q_psf']} psf")
-    assert abs(q - 66.0) <= 0.5 and abs(f - 12.0) <= 0.2, (q, f)
+    # the quoted 66.0 psf, 12.0 Hz and 129.9 psf are rounded, and --no-refine interpolates
+    # between grid q: within 0.75 %, 1.7 % and 0.75 % (0.5 psf, 0.2 Hz, 1 psf)
+    st.close(q, 66.0, 0.0075, 0, "typsec flutter q, psf")
+    st.close(f, 12.0, 0.017, 0, "typsec flutter frequency, Hz")
     # static divergence at 150 sqrt(1 - M^2) psf = 129.9 (models/typsec/README)
-    assert abs(float(r[0]["divergence_q_psf"]) - 150 * np.sqrt(0.75)) < 1.0
+    st.close(float(r[0]["divergence_q_psf"]), 150 * np.sqrt(0.75), 0.0075, 0,
+             "typsec divergence q, psf")
     assert r[0]["unstable_at_q0"] == ""
 p = st.run("flutter", plug)
 assert "summary: lowest flutter q" in p.stdout and p.stdout.count("\n 0.") == 6, p.stdout
@@ -130,7 +134,8 @@ for im, M in enumerate(MACH):
     q_lin = bisect(lambda q: max_re(lin(q), True), Q[k], Q[k + 1])
     q_true = bisect(lambda q: max_re(section_A(M, q), True), Q[k], Q[k + 1])
     ev = np.linalg.eigvals(section_A(M, q_true))
-    f_true = max(abs(e.imag) for e in ev if e.imag != 0 and abs(e.real) < 1e-6) / (2 * PI)
+    # the root on the boundary: Re 0 to the bisection's 2^-80 of the bracket (~1e-14 of |e|)
+    f_true = max(abs(e.imag) for e in ev if e.imag != 0 and abs(e.real) < 1e-8 * abs(e)) / (2 * PI)
     # a real root crosses zero where det A changes sign (a complex pair cannot change it)
     s0 = np.sign(np.linalg.det(grid[im, 0]))
     kd = next(i for i in range(len(Q)) if np.sign(np.linalg.det(grid[im, i])) != s0) - 1
@@ -141,25 +146,32 @@ for im, M in enumerate(MACH):
           f"(error vs true {100 * (float(r['q_psf']) / q_true - 1):+.3f} %) | divergence true "
           f"{qd_true:.3f} sarec {r['divergence_q_psf']}")
     assert g["located"] == "grid" and r["located"] == "interpolated"
-    assert abs(float(g["q_psf"]) - q_grid) <= 1e-6 * q_grid
-    assert abs(float(g["freq_hz"]) - f_grid) <= 1e-6 * f_grid
-    assert abs(float(r["q_psf"]) - q_lin) <= 1e-5 * q_lin
-    assert abs(float(r["q_psf"]) - q_true) <= 0.01 * q_true
-    assert abs(float(r["freq_hz"]) - f_true) <= 0.01 * f_true
-    assert abs(float(r["divergence_q_psf"]) - qd_true) <= 0.01 * qd_true
+    # (1) the same interpolation of LAPACK eigenvalues (~1e-10 relative apart, on each of
+    # three kernels: the CSV's 10 digits): 1e-6; (2) sarec's refinement stops on a 1e-7
+    # bracket: 1e-5 (observed 1e-10);
+    # (3) the model error of interpolating A (see the docstring): 1 %
+    st.close(float(g["q_psf"]), q_grid, 1e-6, 0, f"M {M} --no-refine q vs numpy grid-zeta")
+    st.close(float(g["freq_hz"]), f_grid, 1e-6, 0, f"M {M} --no-refine frequency")
+    st.close(float(r["q_psf"]), q_lin, 1e-5, 0, f"M {M} refined q vs numpy on the interpolated A")
+    st.close(float(r["q_psf"]), q_true, 0.01, 0, f"M {M} refined q vs the continuous model")
+    st.close(float(r["freq_hz"]), f_true, 0.01, 0, f"M {M} refined frequency vs continuous")
+    st.close(float(r["divergence_q_psf"]), qd_true, 0.01, 0, f"M {M} divergence q")
     assert r["mode_state"] in ("h", "theta", "hdot", "thetadot")
 
 
 # ----------------------------------------------------- (c) rootlocus eigenvalues
 def same_set(roots, A, what):
-    """roots (Im >= 0 members) plus conjugates == eigvals(A) as multisets, 1e-8 relative."""
+    """roots (Im >= 0 members) plus conjugates == eigvals(A) as multisets, 1e-8 relative to
+    the largest |lambda| (two LAPACK calls on the same 4x4/5x5, ~1e-14 apart on any kernel;
+    the CSV's 15 digits)."""
     full = [complex(a, b) for a, b in roots] + [complex(a, -b) for a, b in roots if b > 0]
     ev = list(np.linalg.eigvals(A))
     assert len(full) == len(ev), (what, full, ev)
+    got = []
     for e in ev:
         j = min(range(len(full)), key=lambda i: abs(full[i] - e))
-        assert abs(full[j] - e) <= 1e-8 * max(1.0, abs(e)), (what, e, full[j])
-        full.pop(j)
+        got.append(full.pop(j))
+    st.close(np.array(got), np.array(ev), 1e-8, 0, f"rootlocus {what} vs eigvals", quiet=True)
 
 
 def locus(path, mach, *extra):
@@ -178,8 +190,9 @@ for im, M in enumerate(MACH):
         same_set([(float(r["re"]), float(r["im"])) for r in by_q[q]], grid[im, iq], (M, q))
         for r in by_q[q]:
             lam = complex(float(r["re"]), float(r["im"]))
-            assert abs(float(r["freq_hz"]) - abs(lam) / (2 * PI)) <= 1e-9 * abs(lam)
-            assert abs(float(r["zeta"]) + lam.real / abs(lam)) <= 1e-9
+            # columns derived from the same root, printed to 12 digits
+            st.close(float(r["freq_hz"]), abs(lam) / (2 * PI), 1e-9, 0, "freq_hz", quiet=True)
+            st.close(float(r["zeta"]), -lam.real / abs(lam), 1e-9, 1e-12, "zeta", quiet=True)
 p, by_q = locus("sec.plant", 0.5)                     # off the grid: interpolated halfway
 assert "not a grid Mach" in p.stderr and "interpolated" in p.stderr, p.stderr
 for iq, q in enumerate(Q):
@@ -216,13 +229,14 @@ plantset.write_plant("cross.plant", "cross", "frequency crossing", "nobody", "te
                       for q in QX], binary=False)
 p, by_q = locus("cross.plant", 0.5, "--plot", "cross.svg")
 first = {r["mode"]: complex(float(r["re"]), float(r["im"])) for r in by_q[0.0]}
-m1 = next(m for m, l in first.items() if abs(l - lam(5.0, 0.02)) < 1e-6)
-m2 = next(m for m, l in first.items() if abs(l - lam(12.3, 0.05)) < 1e-6)
+m1 = next(m for m, l in first.items() if abs(l - lam(5.0, 0.02)) < 1e-8 * abs(l))
+m2 = next(m for m, l in first.items() if abs(l - lam(12.3, 0.05)) < 1e-8 * abs(l))
 for q in QX:
     same_set([(float(r["re"]), float(r["im"])) for r in by_q[q]], cross_A(q), ("cross", q))
     got = {r["mode"]: complex(float(r["re"]), float(r["im"])) for r in by_q[q]}
-    assert abs(got[m1] - lam(5.0 + 0.1 * q, 0.02)) <= 1e-8 * abs(got[m1]), (q, got, m1)
-    assert abs(got[m2] - lam(12.3 - 0.1 * q, 0.05)) <= 1e-8 * abs(got[m2]), (q, got, m2)
+    # eigenvalues of T D T^-1 (cond T ~ 3): ~1e-14 relative; 1e-8 as in same_set
+    st.close(got[m1], lam(5.0 + 0.1 * q, 0.02), 1e-8, 0, f"mode {m1} at q {q}", quiet=True)
+    st.close(got[m2], lam(12.3 - 0.1 * q, 0.05), 1e-8, 0, f"mode {m2} at q {q}", quiet=True)
 # sorting by frequency would swap them: mode m1 is the lower at q 0 and the higher at q 100
 assert abs(first[m1]) < abs(first[m2])
 last = {r["mode"]: complex(float(r["re"]), float(r["im"])) for r in by_q[100.0]}
