@@ -20,6 +20,16 @@ def run(*args, check=True, **kw):
     return p
 
 
+def reldiff(a, b, scale=None):
+    """max |a - b| / S, S the largest magnitude among a and b (or scale): the measure close()
+    bounds, for a test that collects its findings (or fits them) rather than asserting."""
+    a, b = np.asarray(a), np.asarray(b)
+    d = np.abs(a - b)
+    err = float(d.max()) if not np.isnan(d).any() else float("nan")
+    s = float(max(np.abs(a).max(), np.abs(b).max())) if scale is None else float(scale)
+    return err / s if s > 0 else (0.0 if err == 0 else float("inf"))
+
+
 def close(a, b, rtol, atol_floor=0.0, what="values", scale=None, quiet=False):
     """Assert that a and b (numbers or arrays of one shape, real or complex) agree:
     max |a - b| <= max(rtol * S, atol_floor), S the largest magnitude among the compared

@@ -62,17 +62,19 @@ for files in (["n1.h5"], ["n1.h5", "n2.h5"]):
                 pxx = pxx + a / len(files)
                 pyy = pyy + signal.welch(y, fs=1000.0, **kw)[1] / len(files)
                 pxy = pxy + signal.csd(x, y, fs=1000.0, **kw)[1] / len(files)
-            assert np.allclose(d[:, 0], f, rtol=1e-12, atol=0)
+            st.close(d[:, 0], f, 1e-12, 0, "frequencies", quiet=True)  # k fs / n, 15 digits
             h1, h2, coh = pxy / pxx, pyy / np.conj(pxy), np.abs(pxy) ** 2 / (pxx * pyy)
             # lines where both auto spectra are within 1e-10 of their peak: elsewhere (far
             # above the 40 Hz noise band) the ratios are FFT rounding of both programs
             m = (pxx > 1e-10 * pxx.max()) & (pyy > 1e-10 * pyy.max())
             assert m.sum() > 60, m.sum()
-            for got, ref in ((cplx(d, head, o + "_h1"), h1), (cplx(d, head, o + "_h2"), h2),
-                             (d[:, head.index(o + "_coh")], coh)):
-                e = np.max(np.abs(got[m] - ref[m])) / np.max(np.abs(ref[m]))
+            # FFTW vs scipy's FFT and the dB/deg round trip: ~1e-11 of the largest value
+            # on these lines; 1e-9 leaves margin
+            for nm, got, ref in (("H1", cplx(d, head, o + "_h1"), h1),
+                                 ("H2", cplx(d, head, o + "_h2"), h2),
+                                 ("coherence", d[:, head.index(o + "_coh")], coh)):
+                e = st.close(got[m], ref[m], 1e-9, 0, f"{files} {opts} {o} {nm}", quiet=True)
                 worst = max(worst, e)
-                assert e < 1e-9, (files, opts, o, e)
 print(f"H1, H2, coherence vs scipy (1 and 2 records, 2 option sets): worst rel err {worst:.2e}")
 
 # analytic response on a log sweep without turbulence

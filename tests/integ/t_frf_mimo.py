@@ -6,7 +6,7 @@ coherence, from orthogonal Schroeder multisines on the HT and the FLAP at once
 1. Against numpy: the same estimator rebuilt from scipy.signal.csd / welch on the channels
    read with h5py (Gxx[i][j] = csd(x_i, x_j), Gxy[i][c] = csd(x_i, y_c), H^T = solve(Gxx,
    Gxy), gamma^2 = Re(diag(Gxy^H Gxx^-1 Gxy)) / Gyy), one and two records, two option sets:
-   max over lines of |H - Href| / max |Href| < 1e-9, same for the multiple coherence.
+   max over lines of |H - Href| < 1e-9 max |H|, same for the multiple coherence.
 2. Against --analytic (block 8192, 75 % overlap): within 1 dB and 5 deg on the lines of
    2-22 Hz where the multiple coherence exceeds 0.95, for each element that is not more
    than 20 dB below the largest element of its row at that line.  Why those limits:
@@ -82,21 +82,22 @@ for files in (["ms.h5"], ["ms.h5", "ms2.h5"]):
                                   for a in range(m)]).transpose(2, 0, 1) / len(files)
             gyy = gyy + np.array([signal.welch(y[c], fs=1000.0, **kw)[1]
                                   for c in range(p)]).T / len(files)
-        assert np.allclose(d[:, 0], f, rtol=1e-12, atol=0)
+        st.close(d[:, 0], f, 1e-12, 0, "frequencies", quiet=True)
         z = np.linalg.solve(gxx, gxy)                     # nf x m x p
         mc = np.real(np.einsum("kic,kic->kc", np.conj(gxy), z)) / gyy
         band = (f >= 0.5) & (f <= 25)
         for c, o in enumerate(outs):
             for i, nm in enumerate(ins):
+                # FFTW vs scipy, a 2x2 solve per line (LAPACK, whichever kernel) and the
+                # dB/deg round trip: ~1e-14 of the largest |H|; 1e-9 leaves margin
                 got, ref = cx(d, head, f"{o}_{nm}_h1")[band], z[band, i, c]
-                e = np.max(np.abs(got - ref)) / np.max(np.abs(ref))
+                e = st.close(got, ref, 1e-9, 0, f"{files} {opts} {o}/{nm} H1", quiet=True)
                 worst = max(worst, e)
-                assert e < 1e-9, (files, opts, o, nm, e)
-            e = np.max(np.abs(d[band, head.index(o + "_mcoh")] - mc[band, c]))
+            e = st.close(d[band, head.index(o + "_mcoh")], mc[band, c], 1e-9, 0,
+                         f"{files} {opts} {o} multiple coherence", quiet=True)
             worst = max(worst, e)
-            assert e < 1e-9, (files, opts, o, e)
 print(f"MIMO H1 and multiple coherence vs numpy (1 and 2 records, 2 option sets, 0.5-25 Hz): "
-      f"worst err {worst:.2e}")
+      f"worst rel err {worst:.2e}")
 
 # 2. against --analytic
 head, d = table(["ms.h5"], ["--analytic", "--block", "8192", "--overlap", "0.75"])

@@ -39,7 +39,10 @@ try:
     assert status.startswith("failed") and "no space left" in status, status
     assert n > 0 and min(lens) >= n and len(t) == n
     assert np.array_equal(t, np.arange(n) / rate)
-    assert np.allclose(y, np.sin(2 * np.pi * 2 * t), atol=1e-12)
+    # the 2 Hz, 1 deg sine: sarec's and numpy's phase 2 pi f t differ by ~ulp(2 pi f t), so
+    # the bound grows with t: 10 ulps of the largest phase, and never below 1e-14 of 1 deg
+    st.close(y, np.sin(2 * np.pi * 2 * t), max(1e-14, 1e-15 * 4 * np.pi * t[-1]), 0,
+             "HTPOS vs the sine")
     st.run("info", "mnt/r.h5")
     r = st.run("rms", "mnt/r.h5")
     assert f"{n} samples" in r.stdout, r.stdout

@@ -17,9 +17,12 @@ with h5py.File("r.h5", "r") as f:
     assert f["config"].attrs["input_file"] == "in.csv"
 ramp = np.interp(t, [0, 0.5, 1.0, 1.5, 2.0], [0, 0, 2, -1, 0])
 sine = 0.1 * np.sin(2 * np.pi * 5 * t)
-assert np.max(np.abs(pos - ramp - sine)) < 1e-9, np.max(np.abs(pos - ramp - sine))
+# interpolation between rows and a sine, in sarec and here: a few ulps of the ~2 deg
+# signal (1e-9 as before, now relative to it)
+st.close(pos, ramp + sine, 1e-9, 0, "HTPOS vs the file's ramp + the sine")
 k = np.searchsorted(t, 0.75)
-assert abs(rat[k] - (4.0 + 0.1 * 2 * np.pi * 5 * np.cos(2 * np.pi * 5 * t[k]))) < 1e-9
+st.close(rat[k], 4.0 + 0.1 * 2 * np.pi * 5 * np.cos(2 * np.pi * 5 * t[k]), 1e-9, 0,
+         "HTRAT at 0.75 s")
 for bad, want in (("t,HT\n0,1\n0,2\n", "time does not increase"), ("t,ZZ\n0,1\n2,2\n", "ZZ"),
                   ("t,HT\n0,1\n1,x\n", "in.csv:3"), ("t,HT\n0,,1\n1,2\n", "in.csv:2: column 2"),
                   ("t,HT,FLAP\n0,1,0\n2,2,0\n", "takes no input from that surface"),

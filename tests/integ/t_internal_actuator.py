@@ -38,9 +38,8 @@ assert np.array_equal(cmd, exc), "open loop: CMD = EXC"
 assert np.abs(cmd).max() > 4.9                             # past the table's travel
 # the plant's input is the command in rad, trailing edge up
 want = d1 * (-cmd * DEG)
-err = np.abs(fb1 - want).max()
-print(f"FB1Z vs d1 * (-HTCMD deg->rad): max error {err:.3g} g of {np.abs(want).max():.3g}")
-assert err < 1e-12
+# y = D u through the plant's BLAS product and here: a few ulps of the output
+st.close(fb1, want, 1e-13, 0, "FB1Z vs d1 * (-HTCMD deg->rad), g")
 assert np.all(satp == 0) and np.all(satr == 0), "no host actuator: never saturated"
 # the noise reaches the plant: unit variance white noise times d2
 ns = fb2 / d2

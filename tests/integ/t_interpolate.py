@@ -34,9 +34,9 @@ mats = [sum(wt * models[im * 3 + iq][k] for (im, iq), wt in w.items()) for k in 
 U, Y, gp = simulate(M, Q, "mid.h5")
 assert gp == "interpolated", gp
 Yref = reference(mats, U)
-err = np.max(np.abs(Y - Yref)) / np.max(np.abs(Yref))
-print(f"interpolated M={M} q={Q}: relative error {err:.2e}")
-assert err < 1e-6
+# RK4 at 1 kHz vs the exact ZOH map: its truncation error (of the output, for modes
+# to 8 Hz: ~5e-8 here, t_rk4_scipy.py), not rounding, sets 1e-6
+err = st.close(Y, Yref, 1e-6, 0, f"interpolated M={M} q={Q} vs scipy")
 # and it is not simply the nearest grid point
 Ynear = reference(models[0 * 3 + 2], U)
 dnear = np.max(np.abs(Y - Ynear)) / np.max(np.abs(Yref))
@@ -45,6 +45,4 @@ assert dnear > 1e3 * err
 
 U, Y, gp = simulate(0.8, 50, "pt.h5")
 assert gp == "1,1", gp
-err = np.max(np.abs(Y - reference(models[1 * 3 + 1], U))) / np.max(np.abs(Y))
-print(f"grid point (1,1): relative error {err:.2e}")
-assert err < 1e-6
+st.close(Y, reference(models[1 * 3 + 1], U), 1e-6, 0, "grid point (1,1) vs scipy")  # as above

@@ -89,7 +89,7 @@ sy = [fb.index(c["name"]) for c in sensors]
 su = [cmd.index(c["name"]) for c in controls]
 for c, slot, f in zip(chans, sy + su, np.concatenate([f_y, f_u])):
     assert int(c["slot"]) == slot, c
-    assert abs(float(c["factor"]) - f) <= 1e-9 * abs(f), (c, f)
+    st.close(float(c["factor"]), f, 1e-9, 0, f"{c['name']} factor", quiet=True)  # 10+ digits
 
 # ---- reference: convert to standard units, Tustin with scipy, pad
 Bs = B / f_y[None, :]
@@ -104,10 +104,11 @@ ref["Cd"][np.ix_(su, range(n))] = Cd
 ref["Dd"][np.ix_(su, sy)] = Dd
 worst = 0.0
 for k in ("Ad", "Bd", "Cd", "Dd"):
-    err = np.max(np.abs(mats[k] - ref[k])) / np.linalg.norm(ref[k], 2)
+    # Tustin by an LU solve (LAPACK, whichever kernel) vs scipy's: ~1e-15 of the matrix's
+    # norm, the natural size of an entry's rounding (zeros of the padding included)
+    err = st.close(mats[k], ref[k], 1e-9, 0, f"{k}: sarec vs scipy, relative to ||scipy||",
+                   scale=np.linalg.norm(ref[k], 2))
     worst = max(worst, err)
-    print(f"{k}: max |sarec - scipy| / ||scipy|| = {err:.2e}")
-    assert err < 1e-9, k
     assert np.all(mats[k][ref[k] == 0] == 0), f"{k}: padding not zero"
 print(f"worst relative difference from scipy: {worst:.2e}")
 
@@ -125,8 +126,7 @@ for f in (0.1, 1.0, 10.0, 50.0, 200.0):          # Tustin is exact at the warped
     w = 2 * np.pi * f
     zd = disc(np.exp(1j * w * H))
     zc = cont(1j * (2.0 / H) * np.tan(w * H / 2.0))
-    err = np.max(np.abs(zd - zc)) / np.max(np.abs(zc))
-    assert err < 1e-9, (f, err)
+    st.close(zd, zc, 1e-9, 0, f"Tustin response at the warped {f} Hz")  # two solves, ~1e-13
 low = []
 for f in np.linspace(0.1, 5.0, 25):              # and close to the unwarped one below 5 Hz
     w = 2 * np.pi * f

@@ -69,11 +69,13 @@ for i, (p1, d1) in enumerate(laws):
             pred = np.concatenate([[0.0], -clo[:-1]])
             pred[1:][sel[1:] == 2] = -c2[:-1][sel[1:] == 2]
             pred[1:][sel[1:] == 1] = -c1[:-1][sel[1:] == 1]
-            assert np.abs(cmd - pred).max() < 1e-12, s
+            # CMD = EXC - CLO (EXC 0): one subtraction, a few ulps of the largest command
+            big = max(np.abs(cmd).max(), np.abs(pred).max())
+            st.close(cmd, pred, 1e-14, 0, f"{s}CMD vs -CLO_sel[k-1]", quiet=True)
             for k, (old, new) in ((1000, (c1, c2)), (2000, (c2, c1))):
                 step = abs(cmd[k] - cmd[k - 1])
                 bound = abs(new[k - 1] - old[k - 1]) + abs(old[k - 1] - old[k - 2])
-                assert step <= bound + 1e-12, (s, k, step, bound)
+                assert step <= bound + 1e-14 * big, (s, k, step, bound)  # the triangle rule
                 worst = max(worst, step)
     print(f"SYS1 {d1['name']} + SYS2 {d2['name']}: switched twice, largest CMD step at a "
           f"switch {worst:.4g} deg")

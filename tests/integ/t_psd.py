@@ -39,10 +39,6 @@ def chan(path, name):
         return f["channels/" + name][()], float(f.attrs["rate_hz"])
 
 
-def relerr(a, b):
-    return np.max(np.abs(a - b)) / np.max(np.abs(b))
-
-
 record("a.h5", 1)
 record("b.h5", 2)
 chans = ["TSTEZ", "FLAPPOS", "TSLIFT"]
@@ -69,10 +65,10 @@ for opts, kw in cases:
     for i, c in enumerate(chans):
         f, pref = signal.welch(xa[c], fs=fs, **kw)
         assert d.shape == (len(f), 1 + len(chans)), (d.shape, len(f))
-        assert relerr(d[:, 0], f) < 1e-12
-        e = relerr(d[:, 1 + i], pref)
+        st.close(d[:, 0], f, 1e-12, 0, "frequencies", quiet=True)  # k fs / n, 15 digits
+        # FFTW vs scipy's FFT, then averaging: ~1e-12 of the peak line; 1e-9 leaves margin
+        e = st.close(d[:, 1 + i], pref, 1e-9, 0, f"{opts} {c}", quiet=True)
         worst = max(worst, e)
-        assert e < 1e-9, (opts, c, e)
 print(f"single record, {len(cases)} option sets x {len(chans)} channels: worst rel err {worst:.2e}")
 
 # two records: mean and sample standard deviation per line
@@ -83,9 +79,8 @@ for i, c in enumerate(["TSTEZ", "FLAPPOS"]):
     pa = signal.welch(xa[c], fs=fs, nperseg=2048)[1]
     pb = signal.welch(xb[c], fs=fs, nperseg=2048)[1]
     both = np.stack([pa, pb])
-    em = relerr(d[:, 1 + 2 * i], both.mean(axis=0))
-    es = relerr(d[:, 2 + 2 * i], both.std(axis=0, ddof=1))
-    assert em < 1e-9 and es < 1e-9, (c, em, es)
+    em = st.close(d[:, 1 + 2 * i], both.mean(axis=0), 1e-9, 0, f"{c} mean", quiet=True)
+    es = st.close(d[:, 2 + 2 * i], both.std(axis=0, ddof=1), 1e-9, 0, f"{c} std", quiet=True)
     print(f"two records, {c}: mean rel err {em:.2e}, std rel err {es:.2e}")
 
 # default channel list: every channel of the first record, in record order

@@ -49,10 +49,6 @@ def chan(path):
                 f["config"].attrs["seed_mode"])
 
 
-def relerr(a, b):
-    return np.max(np.abs(a - b)) / np.max(np.abs(b))
-
-
 short = [f"s{i}.h5" for i in range(6)]
 for fn in short:
     record(fn, 30, "clock")
@@ -71,16 +67,16 @@ head, d6 = table(*short)
 assert head == ["freq_hz", "NOBAFTZ_mean", "NOBAFTZ_std"], head
 ref = np.array([signal.welch(x, **kw)[1] for x, _, _ in data])
 f = signal.welch(data[0][0], **kw)[0]
-assert np.allclose(d6[:, 0], f, rtol=1e-12, atol=0)
-e_mean = relerr(d6[:, 1], ref.mean(axis=0))
-e_std = relerr(d6[:, 2], ref.std(axis=0, ddof=1))
+st.close(d6[:, 0], f, 1e-12, 0, "frequencies", quiet=True)
+# FFTW vs scipy, as t_psd.py: ~1e-12 of the largest line; 1e-9 leaves margin
+e_mean = st.close(d6[:, 1], ref.mean(axis=0), 1e-9, 0, "six records: mean")
+e_std = st.close(d6[:, 2], ref.std(axis=0, ddof=1), 1e-9, 0, "six records: std")
 headl, dl = table("long.h5")
 assert headl == ["freq_hz", "NOBAFTZ"], headl
 xl = chan("long.h5")[0]
 assert len(xl) == 180000
-e_long = relerr(dl[:, 1], signal.welch(xl, **kw)[1])
+e_long = st.close(dl[:, 1], signal.welch(xl, **kw)[1], 1e-9, 0, "180 s record")
 print(f"vs scipy.signal.welch: mean {e_mean:.2e}, std {e_std:.2e}, long record {e_long:.2e}")
-assert max(e_mean, e_std, e_long) < 1e-9
 
 b = (f >= 2) & (f <= 30)
 mean6, std6, long1 = d6[b, 1], d6[b, 2], dl[b, 1]

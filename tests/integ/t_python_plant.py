@@ -33,7 +33,7 @@ for binary in (False, True):
     rows = list(csv.DictReader(io.StringIO(table)))
     fac = {r["name"]: float(r["factor"]) for r in rows}
     for c, f in zip(ins + outs, list(in_factor) + list(out_factor)):
-        assert np.isclose(fac[c["name"]], f, rtol=1e-9), (c["name"], fac[c["name"]], f)
+        st.close(fac[c["name"]], f, 1e-9, 0, f"{c['name']} factor")  # printed to 10+ digits
 
     st.run("run", "--set", "act=ideal", "--plant", "p.plant", "--point", "0,1", "--duration", "3",
            "--excite", "logsweep:HT:0.5:0.5-30", "--out", "r.h5", "--force", "--quiet")
@@ -51,8 +51,8 @@ for binary in (False, True):
         assert f["channels/HTPOS"].attrs["units"] == "deg"
     Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, Bs, Cs, Ds), 1e-3, method="zoh")
     _, Yref, _ = signal.dlsim((Ad, Bd, Cd, Dd, 1e-3), U)
-    err = np.max(np.abs(Y - Yref), axis=0) / np.max(np.abs(Yref), axis=0)
-    print(f"binary={binary}: relative error per output {err}")
-    assert np.all(err < 1e-6)
-    # the sweep amplitude is in standard degrees, trailing edge down
-    assert abs(np.max(np.abs(U[:, 0])) - 0.5) < 1e-3
+    # RK4 vs the exact ZOH map: truncation (t_rk4_scipy.py), per output, relative to it
+    for j, c in enumerate(outs):
+        st.close(Y[:, j], Yref[:, j], 1e-6, 0, f"binary={binary}: {c['name']} vs scipy")
+    # the sweep amplitude is in standard degrees, trailing edge down: its sampled crest
+    st.close(np.max(np.abs(U[:, 0])), 0.5, 2e-3, 0, "sweep crest, deg")

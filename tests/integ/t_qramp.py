@@ -42,13 +42,16 @@ a, c, s = load("cl.h5", ["QBAR", "NIBAFTZ", "HTPOS"])
 print("closed loop:", a["outcome"], "config q_ramp", c["q_ramp"], c["integrator"])
 assert a["outcome"] == "completed"
 assert c["q_ramp"] == f"{q0:.10g}:{q1:.10g}:{T:.10g}" and "dense" in c["integrator"]
-assert abs(c["q_ramp_from_psf"] - q0) < 1e-9 and abs(c["q_ramp_to_psf"] - q1) < 1e-9
+# the command line carries repr(q): parsed back to the same double, or within an ulp
+st.close(c["q_ramp_from_psf"], q0, 1e-15, 0, "q_ramp_from_psf")
+st.close(c["q_ramp_to_psf"], q1, 1e-15, 0, "q_ramp_to_psf")
 t = np.arange(len(s["QBAR"])) * 1e-3
 want = np.where(t >= T, q1, q0 + (q1 - q0) * t / T)
 dev = np.abs(s["QBAR"] - want).max()
 print(f"QBAR: {s['QBAR'][0]:.3f} .. {s['QBAR'][-1]:.3f} psf, max |QBAR - ramp| {dev:.4f} psf, "
       f"{len(np.unique(s['QBAR']))} models")
-assert dev <= 0.25 + 1e-9 and np.all(np.diff(s["QBAR"]) >= 0) and s["QBAR"][-1] == q1
+# within the re-form step (0.25 psf) of the ramp, to rounding of q (~ulps of q1)
+assert dev <= 0.25 + 1e-12 * q1 and np.all(np.diff(s["QBAR"]) >= 0) and s["QBAR"][-1] == q1
 acc = np.abs(s["NIBAFTZ"])
 print(f"closed loop NIBAFTZ max {acc[:5000].max():.3f} g (0-5 s), {acc[25000:].max():.3f} g "
       f"(25-30 s); HT max {np.abs(s['HTPOS']).max():.3f} deg")

@@ -26,8 +26,7 @@ def run_and_compare(rate, integrator="auto"):
         assert f.attrs["status"] == "completed", f.attrs["status"]
     Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, D), 1.0 / rate, method="zoh")
     _, Yref, _ = signal.dlsim((Ad, Bd, Cd, Dd, 1.0 / rate), U)
-    err = np.max(np.abs(Y - Yref)) / np.max(np.abs(Yref))
-    return err, Y
+    return st.reldiff(Y, Yref), Y  # relative to the largest output
 
 
 errs = []
@@ -39,10 +38,10 @@ orders = [np.log2(errs[i] / errs[i + 1]) for i in range(len(errs) - 1)]
 print("observed orders:", ", ".join(f"{o:.2f}" for o in orders))
 for o in orders:
     assert 3.6 < o < 4.4, f"RK4 convergence order {o:.2f}, expected 4"
-assert errs[2] < 1e-6, f"error at 1 kHz {errs[2]:.2e}"
+assert errs[2] < 1e-6, f"error at 1 kHz {errs[2]:.2e}"  # relative to the largest output
 
 e_modal, Ym = run_and_compare(1000, "auto")
 e_dense, Yd = run_and_compare(1000, "dense")
-diff = np.max(np.abs(Ym - Yd)) / np.max(np.abs(Yd))
-print(f"modal vs dense form: max relative difference {diff:.2e}")
-assert diff < 1e-9
+# the modal form (LAPACK eigenvectors, whichever kernel) vs the dense map: rounding times the
+# eigenvector matrix's condition, ~1e-13 of the largest output; 1e-9 leaves margin
+st.close(Ym, Yd, 1e-9, 0, "modal vs dense form")

@@ -25,8 +25,11 @@ def tables(text):
     return [list(csv.DictReader(io.StringIO(p))) for p in parts]
 
 
-def close(a, b):
-    return abs(float(a) - b) <= 1e-12 * max(1.0, abs(b))
+def close(a, b, scale=None):
+    """sarec's sums vs numpy's (pairwise) over 10,000 samples: ~1e-15 of the channel's
+    largest |x| (the scale of a mean's rounding, and of its cancellation); 1e-12 of it.
+    Without a scale (limits, percentages, times), relative to the value."""
+    return st.reldiff(float(a), b, scale) <= 1e-12 or float(a) == b
 
 
 ch, sfc = tables(st.run("rms", "r.h5", "--csv").stdout)
@@ -39,9 +42,10 @@ noted = 0
 for r in ch:
     x = data[r["channel"]]
     assert r["units"] == units[r["channel"]]
+    big = np.abs(x).max()
     for k, v in (("mean", x.mean()), ("rms", np.sqrt(np.mean(x * x))), ("min", x.min()),
                  ("max", x.max())):
-        assert close(r[k], v), (r["channel"], k, r[k], v)
+        assert close(r[k], v, big), (r["channel"], k, r[k], v)
     rms = np.sqrt(np.mean(x * x))
     flag = rms > 0 and abs(x.mean()) > 0.05 * rms
     assert (r["note"] != "") == flag, (r["channel"], r["note"], x.mean(), rms)
@@ -50,8 +54,10 @@ print(f"{len(ch)} channels match numpy; {noted} noted for a non-zero mean")
 assert [r["surface"] for r in sfc] == ["FLAP"], sfc
 s = sfc[0]
 p, v = data["FLAPPOS"], data["FLAPRAT"]
-assert close(s["pos_rms"], np.sqrt(np.mean(p * p))) and close(s["pos_peak"], np.abs(p).max())
-assert close(s["rat_rms"], np.sqrt(np.mean(v * v))) and close(s["rat_peak"], np.abs(v).max())
+assert close(s["pos_rms"], np.sqrt(np.mean(p * p)), np.abs(p).max())
+assert close(s["pos_peak"], np.abs(p).max())
+assert close(s["rat_rms"], np.sqrt(np.mean(v * v)), np.abs(v).max())
+assert close(s["rat_peak"], np.abs(v).max())
 with h5py.File("r.h5", "r") as f:
     acts = f["config"].attrs.get("actuators", "")
 if acts:  # the engine names its actuator table: limits and % of them
@@ -81,7 +87,7 @@ with h5py.File("bare.h5", "a") as f:
 s = tables(st.run("rms", "bare.h5", "--csv").stdout)[1][0]
 for k in ("pos_limit", "pos_peak_pct", "rat_limit", "rat_peak_pct", "sat_pos_s", "sat_rate_s"):
     assert s[k] == "", (k, s[k])
-assert close(s["pos_rms"], np.sqrt(np.mean(p * p)))
+assert close(s["pos_rms"], np.sqrt(np.mean(p * p)), np.abs(p).max())
 
 # with limits and saturation indicators
 shutil.copy("bare.h5", "sat.h5")
@@ -96,7 +102,8 @@ with h5py.File("sat.h5", "a") as f:
         d.attrs["group"] = "SAT"
 ch, sfc = tables(st.run("rms", "sat.h5", "--csv").stdout)
 bias = [r for r in ch if r["channel"] == "BIAS"][0]
-assert "non-zero mean" in bias["note"] and close(bias["mean"], (p + 2.0).mean()), bias
+assert "non-zero mean" in bias["note"] and close(bias["mean"], (p + 2.0).mean(),
+                                                 np.abs(p + 2.0).max()), bias
 s = sfc[0]
 assert close(s["pos_limit"], 1.2) and close(s["rat_limit"], 150.0)
 assert close(s["pos_peak_pct"], 100 * np.abs(p).max() / 1.2)

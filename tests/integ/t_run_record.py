@@ -18,7 +18,10 @@ with h5py.File("r.h5", "r") as f:
     assert f.attrs["format"] == "sarec-record" and f.attrs["status"] == "completed"
     assert int(f.attrs["n_samples"]) == 10000
     t = f["time"][()]
-    assert t.shape == (10000,) and np.allclose(np.diff(t), 1e-3, rtol=0, atol=1e-12) and t[0] == 0
+    assert t.shape == (10000,) and t[0] == 0
+    # t_k = k / 1000 rounded: a difference of two near 10 s is good to ulp(10) ~ 2e-15,
+    # 2e-12 of the 1 ms step; 1e-9 of it leaves margin
+    st.close(np.diff(t), 1e-3, 1e-9, 0, "time steps, s")
     names = list(f["channels"])
     assert {"FLAPPOS", "FLAPRAT", "FLAPACC", "WG", "WGDOT", "TSLEZ", "TSEAZ", "TSTEZ"} <= set(names)
     for n in names:
@@ -40,6 +43,6 @@ with h5py.File("r.h5", "r") as f:
     acc = f["channels/TSTEZ"][()]
     # through the actuator model (its gain is near 1 within the sweep's band)
     assert 0.8 < pos.max() < 1.2 and np.all(np.isfinite(acc)) and np.max(np.abs(acc)) > 0
-    assert np.max(np.abs(f["channels/FLAPEXC"][()])) <= 1.0 + 1e-12
+    assert np.max(np.abs(f["channels/FLAPEXC"][()])) <= 1.0 * (1 + 1e-12)  # the 1 deg sweep
     # below flutter the response to the sweep dies out after it ends: a stable plant
     print(f"peak TSTEZ {np.max(np.abs(acc)):.3f} g")

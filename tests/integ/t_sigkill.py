@@ -65,7 +65,11 @@ for i in range(20):
         assert f"{n} samples" in r.stdout, (n, r.stdout)
         st.run("info", out)
     assert np.array_equal(t[:n], np.arange(n) / rate)
-    assert np.allclose(y[:n], np.sin(2 * np.pi * 2 * t[:n]), atol=1e-12)
+    # the 2 Hz, 1 deg sine: sarec's and numpy's phase 2 pi f t differ by ~ulp(2 pi f t), so
+    # the bound grows with t: 10 ulps of the largest phase, and never below 1e-14 of 1 deg
+    if n:
+        st.close(y[:n], np.sin(2 * np.pi * 2 * t[:n]), max(1e-14, 1e-15 * 4 * np.pi * t[n - 1]),
+                 0, f"{out}: HTPOS vs the sine", quiet=True)
     lost = (elapsed - startup) - n / rate  # s of wall time not in the record
     worst = max(worst, lost)
     print(f"{out}: killed at {elapsed:.2f} s, {n} samples ({n / rate:.3f} s), lost {lost:.3f} s")

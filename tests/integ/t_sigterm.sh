@@ -18,6 +18,7 @@ cat err.txt
 [ $rc -eq 1 ] || { echo "exit status $rc, expected 1"; exit 1; }
 /usr/bin/python3 - <<'PY'
 import h5py, numpy as np
+import sarectest
 with h5py.File("r.h5", "r") as f:
     st = f.attrs["status"]; n = int(f.attrs["n_samples"])
     t = f["time"][()]; y = f["channels/HTPOS"][()]
@@ -26,7 +27,8 @@ print("status", st, "samples", n, "last t", t[-1])
 assert st == "interrupted: SIGTERM", st
 assert len(t) == n == len(y)
 assert 1500 <= n <= 4000, n      # about 2.5 s of a real-time run
-assert np.allclose(y, np.sin(2 * np.pi * 2 * t), atol=1e-12)
+# the 2 Hz, 1 deg sine: phases 2 pi f t apart by ~ulp(2 pi f t): 10 ulps of the largest
+sarectest.close(y, np.sin(2 * np.pi * 2 * t), max(1e-14, 1e-15 * 4 * np.pi * t[-1]), 0, "HTPOS")
 names = [e[1].decode() if isinstance(e[1], bytes) else e[1] for e in ev]
 assert names.count("run") == 2, ev
 PY

@@ -42,7 +42,11 @@ while w.poll() is None and time.monotonic() - t0 < 5.0:
     t = ts[:n]
     y = ys[:n]
     assert np.array_equal(t, np.arange(n) / rate), "time column wrong"
-    assert np.allclose(y, np.sin(2 * np.pi * 2 * t), atol=1e-12), "HTPOS wrong"
+    # the 2 Hz, 1 deg sine: sarec's and numpy's phase 2 pi f t differ by ~ulp(2 pi f t), so
+    # the bound grows with t: 10 ulps of the largest phase, and never below 1e-14 of 1 deg
+    if n:
+        st.close(y, np.sin(2 * np.pi * 2 * t), max(1e-14, 1e-15 * 4 * np.pi * t[-1]), 0,
+                 "HTPOS vs the sine", quiet=True)
     names = [e[1].decode() for e in ev[:]]
     # the first event ("run" stopped -> running) goes out with the first samples' flush
     assert n == 0 or (names and names[0] == "run"), (n, names)

@@ -48,6 +48,8 @@ import time
 import numpy as np
 from scipy import integrate, signal
 
+import sarectest as st
+
 BUILD = os.environ.get("SAREC_BUILD", "build")
 PLUGDIR = os.path.join(BUILD, "lib", "sarec", "plugins")
 
@@ -246,7 +248,9 @@ for p in plugins:
 for n, (num, den) in (("dryden", (DR_NUM, DR_DEN)), ("vonkarman", (VK_NUM, VK_DEN))):
     bd, ad = tustin_ba(num, den)
     ref = signal.lfilter(bd, ad, imp)
-    e = np.max(np.abs(resp[n][0] - ref)) / np.max(np.abs(ref))
+    # the plugin's recursion vs scipy's lfilter of the same bilinear coefficients: ~1e-14
+    # of the peak response; 1e-10 leaves margin
+    e = st.reldiff(resp[n][0], ref)
     check(e < 1e-10, f"{n} impulse response = scipy bilinear(H): max relative difference "
           f"{e:.1e}")
 g = resp["conv"][0]
@@ -342,8 +346,8 @@ for n in names:
     check(e < 0.1, f"{n} PSD(wgdot)/PSD(wg) vs bilinear (2/h) tan(wh/2), 5..450 Hz: "
           f"max {e:.4f} dB (< 0.1 dB)")
     wg, wgd = out[n]
-    trap = np.diff(wg) - 0.5 * H * (wgd[1:] + wgd[:-1])
-    e = np.max(np.abs(trap)) / np.max(np.abs(np.diff(wg)))
+    # rounding of the state update, relative to the largest step of wg: ~1e-13; 1e-9
+    e = st.reldiff(np.diff(wg), 0.5 * H * (wgd[1:] + wgd[:-1]), scale=np.abs(np.diff(wg)).max())
     check(e < 1e-9, f"{n} wg_k - wg_k-1 = (h/2)(wgdot_k + wgdot_k-1): max relative residual "
           f"{e:.1e}")
 

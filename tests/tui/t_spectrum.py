@@ -19,7 +19,7 @@ def mode_hz():
     out = subprocess.run([tt.SAREC, "rootlocus", tt.PLANT, "--mach", "0.5", "--csv"], check=True,
                          capture_output=True, text=True).stdout
     rows = [r for r in csv.DictReader(io.StringIO(out))
-            if abs(float(r["q_psf"]) - 40) < 1e-6 and float(r["im"]) > 0]
+            if abs(float(r["q_psf"]) - 40) <= 1e-12 * 40 and float(r["im"]) > 0]
     return min(float(r["freq_hz"]) for r in rows)
 
 
@@ -63,7 +63,9 @@ for lang, name in (("C.UTF-8", "u8"), ("C", "asc")):
         x = f["channels/TSTEZ"][:]
     want = scipy_peak(x[-16000:])
     print(f"{lang}: peak {peak} Hz, scipy {want:.3f} Hz, mode {mode_hz():.3f} Hz")
-    assert abs(peak - want) < 0.006, (peak, want)
+    # the label shows two decimals (a rounding of up to 0.005 Hz, absolute by nature);
+    # FFTW vs scipy and the interpolation add ~1e-12 relative: 1e-4 of the peak of margin
+    assert abs(peak - want) <= 0.005 + 1e-4 * want, (peak, want)
     assert abs(peak - mode_hz()) < 1.0
     plot = "\n".join(lines[11:-2])
     if lang == "C.UTF-8":
