@@ -49,7 +49,7 @@ def close(a, b, rtol, atol_floor=0.0, what="values", scale=None, quiet=False):
     err = float(d.max()) if not np.isnan(d).any() else float("nan")
     s = float(max(np.abs(a).max(), np.abs(b).max())) if scale is None else float(scale)
     bound = max(rtol * s, atol_floor)
-    rel = err / s if s > 0 else (0.0 if err == 0 else float("inf"))
+    rel = reldiff(a, b, s)
     if not quiet:
         print(f"{what}: max |diff| {err:.3g}, scale {s:.3g}, relative {rel:.3g} "
               f"(bound {bound:.3g} = max({rtol:g} x scale, {atol_floor:g}))")

@@ -135,7 +135,8 @@ for im, M in enumerate(MACH):
     q_true = bisect(lambda q: max_re(section_A(M, q), True), Q[k], Q[k + 1])
     ev = np.linalg.eigvals(section_A(M, q_true))
     # the root on the boundary: Re 0 to the bisection's 2^-80 of the bracket (~1e-14 of |e|)
-    f_true = max(abs(e.imag) for e in ev if e.imag != 0 and abs(e.real) < 1e-8 * abs(e)) / (2 * PI)
+    f_true = max(abs(e.imag) for e in ev
+                 if e.imag != 0 and abs(e.real) < 1e-8 * abs(e)) / (2 * PI)
     # a real root crosses zero where det A changes sign (a complex pair cannot change it)
     s0 = np.sign(np.linalg.det(grid[im, 0]))
     kd = next(i for i in range(len(Q)) if np.sign(np.linalg.det(grid[im, i])) != s0) - 1
