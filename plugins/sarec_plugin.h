@@ -12,8 +12,12 @@
  *
  * Versioning.  `abi_major` changes when anything existing changes meaning; the host
  * refuses any other major.  `abi_minor` grows when fields are appended to the end of a
- * descriptor; the host refuses a minor newer than its own and never reads past `size`.
- * Fields are only ever appended.
+ * descriptor (or to a struct the host zeroes and a plugin fills); the host refuses a
+ * minor newer than its own and never reads past `size`.  Fields are only ever appended.
+ *     1.0  the three descriptors, sarec_host, sarec_plant_info, sarec_law_info up to
+ *          `controls`
+ *     1.1  sarec_law_info: notes, standard, state_names appended (a 1.0 law plugin leaves
+ *          them NULL: the host zeroes the struct before info())
  *
  * Instances.  A plugin keeps no global mutable state.  Every call takes the opaque
  * instance returned by create(), so two instances of one plugin coexist (SYS1 and SYS2
@@ -51,7 +55,7 @@ extern "C" {
 #endif
 
 #define SAREC_ABI_MAJOR 1
-#define SAREC_ABI_MINOR 0
+#define SAREC_ABI_MINOR 1
 #define SAREC_PLUGIN_ENTRY_NAME "sarec_plugin_entry"
 
 #if defined(__GNUC__)
@@ -185,7 +189,7 @@ typedef struct sarec_law_info {
     uint32_t n_states, n_sensors, n_controls;
     const sarec_channel *sensors;   /* n_sensors: ACCEL channels of the feedback set */
     const sarec_channel *controls;  /* n_controls: CMD channels (e.g. "HTCMD") */
-    /* appended (NULL = not given): */
+    /* appended in ABI 1.1 (NULL = not given): */
     const char *notes;               /* free text: origin, technique */
     const char *standard;            /* vehicle channel standard, e.g. "S4T"; the host
                                         refuses a law for another standard */

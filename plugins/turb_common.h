@@ -1,9 +1,9 @@
 /*
  * turb_common.h -- what the three turbulence-model plugins (turb_dryden, turb_vonkarman,
  * turb_conv) share: the tunnel model, the options, messages, and the Tustin (trapezoidal)
- * stepping of a rational shaping filter.  Included by all three (the other two include it
- * as "turb_dryden/turb_common.h" through -Iplugins); everything here is static inline,
- * so a plugin that does not use a function carries no copy of it.
+ * stepping of a rational shaping filter.  Each includes it as "turb_common.h" (the
+ * Makefile's -Iplugins); everything here is static inline, so a plugin that does not use
+ * a function carries no copy of it.  Option strings are split by plugin_options.h.
  *
  * ---- Tunnel (TDT, heavy gas R-134a)
  *   U      = M a              flow speed, ft/s; a = speed of sound in the test medium
