@@ -3,7 +3,7 @@
  * turb_conv) share: the tunnel model, the options, messages, and the Tustin (trapezoidal)
  * stepping of a rational shaping filter.  Each includes it as "turb_common.h" (the
  * Makefile's -Iplugins); everything here is static inline, so a plugin that does not use
- * a function carries no copy of it.  Option strings are split by plugin_options.h.
+ * a function carries no copy of it.  Option strings are split by plugin_common.h.
  *
  * ---- Tunnel (TDT, heavy gas R-134a)
  *   U      = M a              flow speed, ft/s; a = speed of sound in the test medium
@@ -54,7 +54,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "plugin_options.h"
+#include "plugin_common.h"
 #include "sarec_plugin.h"
 
 enum { TB_MAXN = 3 };  /* highest filter order */
@@ -79,20 +79,6 @@ typedef struct tb_flow {
 } tb_flow;
 
 /* Write a message "name: ..." to (err, errlen) and return code. */
-#if defined(__GNUC__)
-static inline int tb_err(char *err, size_t errlen, int code, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-#endif
-static inline int tb_err(char *err, size_t errlen, int code, const char *fmt, ...)
-{
-    if (err && errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 /* Log one line through the host, if its table is recent enough to hold log(). */
 #if defined(__GNUC__)
@@ -120,28 +106,28 @@ static inline int tb_parse(const char *name, const char *config, tb_opts *o, cha
     char key[32], val[64], *end;
     int rc, ilen;
     *o = TB_DEFAULTS;
-    while ((rc = po_next(&cur, key, sizeof key, val, sizeof val, &item, &ilen)) != 0) {
+    while ((rc = pc_next(&cur, key, sizeof key, val, sizeof val, &item, &ilen)) != 0) {
         double x;
         if (rc < 0)
-            return tb_err(err, errlen, SAREC_EINVAL, "%s: bad option '%.*s' (expected "
+            return pc_err(err, errlen, SAREC_EINVAL, "%s: bad option '%.*s' (expected "
                           "key=value)", name, ilen, item);
         x = strtod(val, &end);
         while (*end == ' ' || *end == '\t')
             end++;
         if (!strcmp(key, "asound") || !strcmp(key, "length")) {
             if (end == val || *end || !isfinite(x) || !(x > 0.0))
-                return tb_err(err, errlen, SAREC_EINVAL, "%s: option '%s': bad value '%s' "
+                return pc_err(err, errlen, SAREC_EINVAL, "%s: option '%s': bad value '%s' "
                               "(must be a number > 0, ft%s)", name, key, val,
                               key[0] == 'a' ? "/s" : "");
             *(key[0] == 'a' ? &o->asound : &o->length) = x;
         } else if (!strcmp(key, "intensity")) {
             if (end == val || *end || !(x >= 0.0 && x < 1.0))
-                return tb_err(err, errlen, SAREC_EINVAL, "%s: option 'intensity': bad value "
+                return pc_err(err, errlen, SAREC_EINVAL, "%s: option 'intensity': bad value "
                               "'%s' (must be a number in [0, 1), e.g. 0.003 for 0.3 %%)",
                               name, val);
             o->intensity = x;
         } else {
-            return tb_err(err, errlen, SAREC_EINVAL, "%s: unknown option '%s' (known: "
+            return pc_err(err, errlen, SAREC_EINVAL, "%s: unknown option '%s' (known: "
                           "asound, intensity, length)", name, key);
         }
     }
@@ -153,13 +139,13 @@ static inline int tb_tunnel(const char *name, const tb_opts *o, double rate_hz, 
                             double q_psf, tb_flow *f, char *err, size_t errlen)
 {
     if (!(rate_hz >= TB_RATE_MIN && rate_hz <= TB_RATE_MAX))
-        return tb_err(err, errlen, SAREC_EINVAL, "%s: rate %g Hz is outside %g..%g Hz", name,
+        return pc_err(err, errlen, SAREC_EINVAL, "%s: rate %g Hz is outside %g..%g Hz", name,
                       rate_hz, TB_RATE_MIN, TB_RATE_MAX);
     if (!(mach >= 0.0) || !isfinite(mach))
-        return tb_err(err, errlen, SAREC_ERANGE, "%s: mach %g is negative or not finite",
+        return pc_err(err, errlen, SAREC_ERANGE, "%s: mach %g is negative or not finite",
                       name, mach);
     if (!(q_psf >= 0.0) || !isfinite(q_psf))
-        return tb_err(err, errlen, SAREC_ERANGE, "%s: q %g psf is negative or not finite",
+        return pc_err(err, errlen, SAREC_ERANGE, "%s: q %g psf is negative or not finite",
                       name, q_psf);
     f->U = mach * o->asound;
     f->sigma = o->intensity * f->U;
@@ -325,11 +311,11 @@ static inline int tb_rational_create(const char *name, const tb_shape *shape,
     tb_rational *r;
     int rc;
     if (!inst)
-        return tb_err(err, errlen, SAREC_EINVAL, "%s: create: null instance pointer", name);
+        return pc_err(err, errlen, SAREC_EINVAL, "%s: create: null instance pointer", name);
     *inst = NULL;
     r = calloc(1, sizeof *r);
     if (!r)
-        return tb_err(err, errlen, SAREC_ENOMEM, "%s: out of memory", name);
+        return pc_err(err, errlen, SAREC_ENOMEM, "%s: out of memory", name);
     rc = tb_parse(name, config, &r->opts, err, errlen);
     if (rc != SAREC_OK) {
         free(r);
@@ -352,12 +338,12 @@ static inline int tb_rational_configure(void *inst, double rate_hz, double mach,
     tb_flow f = {0.0, 0.0, 0.0};
     int rc;
     if (!r)
-        return tb_err(err, errlen, SAREC_EINVAL, "turbulence: configure: null instance");
+        return pc_err(err, errlen, SAREC_EINVAL, "turbulence: configure: null instance");
     rc = tb_tunnel(r->name, &r->opts, rate_hz, mach, q_psf, &f, err, errlen);
     if (rc != SAREC_OK)
         return rc;
     if (tb_ss_build(&r->ss, r->shape, 1.0 / rate_hz, &f))
-        return tb_err(err, errlen, SAREC_ERR, "%s: singular Tustin matrix at rate %g Hz, "
+        return pc_err(err, errlen, SAREC_ERR, "%s: singular Tustin matrix at rate %g Hz, "
                       "mach %g", r->name, rate_hz, mach);
     /* The Tustin map squeezes the whole frequency axis into the Nyquist band: at 1/20 of
      * the rate the warp is 2 % in frequency; above that it grows quickly. */

@@ -738,6 +738,15 @@ static int go_live(rec_writer *w, char *err, size_t errlen)
     return place(w, err, errlen);
 }
 
+/* err, or own when the caller passed no buffer (the writer still needs the reason). */
+static char *err_buffer(char *err, size_t *errlen, char *own, size_t ownlen)
+{
+    if (err && *errlen)
+        return err;
+    *errlen = ownlen;
+    return own;
+}
+
 /* Append k samples (t = (n + i) / rate_hz s) through the chunk buffer; whole chunks go to
  * the file as they fill; flush if a second has passed.  Any failure marks the writer
  * failed. */
@@ -745,10 +754,7 @@ int rec_append(rec_writer *w, const double *data, size_t k, size_t stride, char 
                size_t errlen)
 {
     char own[UTIL_ERRLEN]; /* keeps the failure reason when the caller passes no buffer */
-    if (!err || !errlen) {
-        err = own;
-        errlen = sizeof own;
-    }
+    err = err_buffer(err, &errlen, own, sizeof own);
     if (!w)
         return util_err(err, errlen, "rec_append: no writer");
     if (w->failed)
@@ -806,10 +812,7 @@ int rec_event(rec_writer *w, double t, const char *name, const char *old_val,
     ev_row e;
     hsize_t n;
     char own[UTIL_ERRLEN]; /* keeps the failure reason when the caller passes no buffer */
-    if (!err || !errlen) {
-        err = own;
-        errlen = sizeof own;
-    }
+    err = err_buffer(err, &errlen, own, sizeof own);
     if (!w)
         return util_err(err, errlen, "rec_event: no writer");
     if (!name || !name[0])
@@ -837,10 +840,7 @@ int rec_event(rec_writer *w, double t, const char *name, const char *old_val,
 int rec_flush(rec_writer *w, char *err, size_t errlen)
 {
     char own[UTIL_ERRLEN]; /* keeps the failure reason when the caller passes no buffer */
-    if (!err || !errlen) {
-        err = own;
-        errlen = sizeof own;
-    }
+    err = err_buffer(err, &errlen, own, sizeof own);
     if (!w)
         return util_err(err, errlen, "rec_flush: no writer");
     if (do_flush(w, err, errlen)) {

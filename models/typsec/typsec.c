@@ -58,7 +58,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "plugin_options.h"
+#include "plugin_common.h"
 #include "sarec_plugin.h"
 
 enum { NX = 6, NU = 5, NY = 5, MAX_GRID = 512, SPEC_LEN = 256 };
@@ -127,20 +127,6 @@ typedef struct ts_inst {
 } ts_inst;
 
 /* Write a message to (err, errlen) and return code. */
-#if defined(__GNUC__)
-static int ts_err(char *err, size_t errlen, int code, const char *fmt, ...)
-    __attribute__((format(printf, 4, 5)));
-#endif
-static int ts_err(char *err, size_t errlen, int code, const char *fmt, ...)
-{
-    if (err && errlen) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
 
 /* ---------------------------------------------------------------------- the model */
 
@@ -314,7 +300,7 @@ static int parse_grid(const char *key, const char *v, double *g, uint32_t *n, ch
         double lo, hi, cnt;
         if (next_num(&cur, ':', &lo) != 1 || next_num(&cur, ':', &hi) != 1 ||
             next_num(&cur, ':', &cnt) != 0 || cnt != floor(cnt) || cnt < 2 || cnt > MAX_GRID)
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad range '%s' "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad range '%s' "
                           "(expected lo:hi:n with 2 <= n <= %d)", key, v, MAX_GRID);
         *n = (uint32_t)cnt;
         for (uint32_t i = 0; i < *n; i++)
@@ -325,12 +311,12 @@ static int parse_grid(const char *key, const char *v, double *g, uint32_t *n, ch
         while (more == 1 && *n < MAX_GRID)
             more = next_num(&cur, '/', &g[(*n)++]);
         if (more != 0)
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad list '%s' "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad list '%s' "
                           "(expected up to %d numbers separated by '/')", key, v, MAX_GRID);
     }
     for (uint32_t i = 1; i < *n; i++)
         if (!(g[i] > g[i - 1]))
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': values '%s' are "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': values '%s' are "
                           "not strictly increasing", key, v);
     return SAREC_OK;
 }
@@ -344,9 +330,9 @@ static int parse_config(ts_inst *s, const char *config, char *err, size_t errlen
     s->p = DEFAULTS;
     snprintf(s->mach_spec, SPEC_LEN, "%s", DEFAULT_MACH);
     snprintf(s->q_spec, SPEC_LEN, "%s", DEFAULT_Q);
-    while ((rc = po_next(&cur, key, sizeof key, val, sizeof val, &item, &ilen)) != 0) {
+    while ((rc = pc_next(&cur, key, sizeof key, val, sizeof val, &item, &ilen)) != 0) {
         if (rc < 0)
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: bad option '%.*s' (expected "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: bad option '%.*s' (expected "
                           "key=value)", ilen, item);
         if (!strcmp(key, "mach") || !strcmp(key, "q")) { /* expanded in finish_config */
             snprintf(key[0] == 'm' ? s->mach_spec : s->q_spec, SPEC_LEN, "%s", val);
@@ -357,7 +343,7 @@ static int parse_config(ts_inst *s, const char *config, char *err, size_t errlen
             if (!strcmp(key, OPTS[k].key))
                 o = &OPTS[k];
         if (!o)
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: unknown option '%s'", key);
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: unknown option '%s'", key);
         double x;
         int ok = parse_num(val, &x) == 0;
         if (ok && o->kind == OPT_SWITCH)
@@ -365,13 +351,13 @@ static int parse_config(ts_inst *s, const char *config, char *err, size_t errlen
         else if (ok)
             ok = (o->kind == OPT_LO_CLOSED ? x >= o->lo : x > o->lo) && x < o->hi;
         if (!ok && o->kind == OPT_SWITCH)
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad value '%s' "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad value '%s' "
                           "(must be 0 or 1)", key, val);
         if (!ok && isinf(o->hi))
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad value '%s' "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad value '%s' "
                           "(must be a number > %g)", key, val, o->lo);
         if (!ok)
-            return ts_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad value '%s' "
+            return pc_err(err, errlen, SAREC_EINVAL, "typsec: option '%s': bad value '%s' "
                           "(must be a number in %c%g, %g))", key, val,
                           o->kind == OPT_LO_CLOSED ? '[' : '(', o->lo, o->hi);
         *(double *)((char *)&s->p + o->off) = x;
@@ -385,7 +371,7 @@ static int finish_config(ts_inst *s, char *err, size_t errlen)
     const ts_params *p = &s->p;
     double xt = p->e - p->a, c = p->c, sq = sqrt(1.0 - c * c), ac = acos(c);
     if (!(p->r2 > xt * xt))
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: r2 %g must exceed (e - a)^2 = %g "
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: r2 %g must exceed (e - a)^2 = %g "
                       "(the radius of gyration about the centre of mass)", p->r2, xt * xt);
     int rc = parse_grid("mach", s->mach_spec, s->mach, &s->n_mach, err, errlen);
     if (rc == SAREC_OK)
@@ -393,10 +379,10 @@ static int finish_config(ts_inst *s, char *err, size_t errlen)
     if (rc != SAREC_OK)
         return rc;
     if (!(s->mach[0] > 0.0) || (p->pg != 0.0 && s->mach[s->n_mach - 1] >= 1.0))
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: option 'mach': values must lie in "
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: option 'mach': values must lie in "
                       "(0, %s", p->pg != 0.0 ? "1) with pg=1" : "inf)");
     if (!(s->q[0] >= 0.0))
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: option 'q': negative value");
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: option 'q': negative value");
     /* Theodorsen (NACA Report 496); the flap hinge moment would need T3, T5, T12, T13. */
     s->T1 = -sq * (2.0 + c * c) / 3.0 + c * ac;
     s->T4 = -ac + c * sq;
@@ -418,11 +404,11 @@ static int ts_create(const sarec_host *host, const char *config, void **inst, ch
                      size_t errlen)
 {
     if (!inst)
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: create: null instance pointer");
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: create: null instance pointer");
     *inst = NULL;
     ts_inst *s = calloc(1, sizeof *s);
     if (!s)
-        return ts_err(err, errlen, SAREC_ENOMEM, "typsec: out of memory");
+        return pc_err(err, errlen, SAREC_ENOMEM, "typsec: out of memory");
     int rc = parse_config(s, config, err, errlen);
     if (rc == SAREC_OK)
         rc = finish_config(s, err, errlen);
@@ -446,7 +432,7 @@ static int ts_info(void *inst, sarec_plant_info *out, char *err, size_t errlen)
 {
     const ts_inst *s = inst;
     if (!s || !out)
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: info: null argument");
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: info: null argument");
     memset(out, 0, sizeof *out);
     out->name = "typsec";
     out->notes = "pitch-plunge typical section with a trailing-edge flap; Theodorsen (1935) "
@@ -476,12 +462,12 @@ static int ts_at(void *inst, double mach, double q_psf, double *A, double *B, do
     const ts_inst *s = inst;
     int pg = s && s->p.pg != 0.0;
     if (!s || !A || !B || !C || !D)
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: at: null argument");
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: at: null argument");
     if (!(mach > 0.0) || !isfinite(mach) || (pg && mach >= 1.0))
-        return ts_err(err, errlen, SAREC_ERANGE, "typsec: mach %g is outside (0, %s", mach,
+        return pc_err(err, errlen, SAREC_ERANGE, "typsec: mach %g is outside (0, %s", mach,
                       pg ? "1) (prandtl-glauert, pg=1)" : "inf)");
     if (!(q_psf >= 0.0) || !isfinite(q_psf))
-        return ts_err(err, errlen, SAREC_ERANGE, "typsec: q %g psf is negative or not finite",
+        return pc_err(err, errlen, SAREC_ERANGE, "typsec: q %g psf is negative or not finite",
                       q_psf);
     double U = mach * s->p.asound;
     ts_model(s, U, 2.0 * q_psf / (U * U), pg ? 1.0 / sqrt(1.0 - mach * mach) : 1.0, A, B, C,
@@ -494,9 +480,9 @@ static int ts_point(void *inst, uint32_t im, uint32_t iq, double *A, double *B, 
 {
     const ts_inst *s = inst;
     if (!s)
-        return ts_err(err, errlen, SAREC_EINVAL, "typsec: point: null instance");
+        return pc_err(err, errlen, SAREC_EINVAL, "typsec: point: null instance");
     if (im >= s->n_mach || iq >= s->n_q)
-        return ts_err(err, errlen, SAREC_ERANGE, "typsec: grid point (%u, %u) is outside the "
+        return pc_err(err, errlen, SAREC_ERANGE, "typsec: grid point (%u, %u) is outside the "
                       "%u x %u grid", (unsigned)im, (unsigned)iq, (unsigned)s->n_mach,
                       (unsigned)s->n_q);
     return ts_at(inst, s->mach[im], s->q[iq], A, B, C, D, err, errlen);

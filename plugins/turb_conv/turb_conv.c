@@ -179,11 +179,11 @@ static int cv_create(const sarec_host *host, const char *config, void **inst, ch
     cv_inst *s;
     int rc;
     if (!inst)
-        return tb_err(err, errlen, SAREC_EINVAL, "conv: create: null instance pointer");
+        return pc_err(err, errlen, SAREC_EINVAL, "conv: create: null instance pointer");
     *inst = NULL;
     s = calloc(1, sizeof *s);
     if (!s)
-        return tb_err(err, errlen, SAREC_ENOMEM, "conv: out of memory");
+        return pc_err(err, errlen, SAREC_ENOMEM, "conv: out of memory");
     rc = tb_parse("conv", config, &s->opts, err, errlen);
     if (rc != SAREC_OK) {
         free(s);
@@ -218,7 +218,7 @@ static int cv_configure(void *inst, double rate_hz, double mach, double q_psf, c
     size_t n;
     int rc;
     if (!s)
-        return tb_err(err, errlen, SAREC_EINVAL, "conv: configure: null instance");
+        return pc_err(err, errlen, SAREC_EINVAL, "conv: configure: null instance");
     rc = tb_tunnel("conv", &s->opts, rate_hz, mach, q_psf, &f, err, errlen);
     if (rc != SAREC_OK)
         return rc;
@@ -231,12 +231,12 @@ static int cv_configure(void *inst, double rate_hz, double mach, double q_psf, c
     if (n != s->n)
         buf = calloc(2 * n, sizeof *buf);
     if (!taps || (n != s->n && !buf)) {
-        rc = tb_err(err, errlen, SAREC_ENOMEM, "conv: out of memory for %zu taps", n);
+        rc = pc_err(err, errlen, SAREC_ENOMEM, "conv: out of memory for %zu taps", n);
         goto cleanup;
     }
     rc = cv_design(&s->opts, &f, 1.0 / rate_hz, n, taps, taps + n, &outside);
     if (rc != SAREC_OK) {
-        rc = tb_err(err, errlen, rc, "conv: out of memory designing %zu taps", n);
+        rc = pc_err(err, errlen, rc, "conv: out of memory designing %zu taps", n);
         goto cleanup;
     }
     if (buf) { /* new length: carry the newest samples over, newest first */
