@@ -42,8 +42,6 @@ int util_data_file(char *path, size_t len, const char *sub, const char *name, co
  * size, modification and change times --, so a file changed in place is hashed again. */
 int util_sha256_file(const char *path, char hex[65], char *err, size_t errlen);
 
-/* SHA-256 of a buffer. */
-void util_sha256(const void *data, size_t len, uint8_t out[32]);
 
 /* Read the next line of a text file into buf (newline and CR removed), counting lines in
  * *lineno.  1 for a line, 0 at the end, -1 on a line that does not fit in buf or a read
