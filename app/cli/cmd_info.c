@@ -187,7 +187,7 @@ int cmd_info(int argc, char **argv)
                 fprintf(stderr, "sarec info: %s\n", err);
                 rc = 1;
             }
-        } else if (ldr_is_elf(path)) {
+        } else if (find_is_plugin_name(path)) {
             rc |= info_plugin(path, options, csv, hash);
         } else if (util_ends_with(path, ".law") || cmd_is_law_file(path)) {
             rc |= cmd_law_describe(path, csv, NULL, 0, 0, "sarec info");

@@ -99,6 +99,8 @@ static void stem(const char *path, char *buf, size_t len)
         *dot = 0;
 }
 
+int find_is_plugin_name(const char *path) { return util_ends_with(path, ".so"); }
+
 int find_source(int kind, const char *what, char *source, size_t slen, char *path, size_t plen,
                 char *reader, size_t rlen, char *err, size_t errlen)
 {
@@ -106,10 +108,13 @@ int find_source(int kind, const char *what, char *source, size_t slen, char *pat
     if (find_resolve(kind, what, source, slen, err, errlen))
         return -1;
     snprintf(path, plen, "%s", realpath(source, rp) ? rp : source);
-    if (ldr_is_elf(source)) {
+    if (find_is_plugin_name(source)) {
         snprintf(reader, rlen, "%s", source);
         return 1;
     }
+    if (ldr_is_elf(source))
+        return util_err(err, errlen, "%s: a shared object, not a %s file: not loaded (a "
+                        "plugin's name ends in .so)", source, kind_word(kind));
     snprintf(reader, rlen, "%s/%s", util_plugin_dir(),
              kind == FIND_LAW ? "lawfile.so" : "plantfile.so");
     return 0;

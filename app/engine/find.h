@@ -30,11 +30,17 @@ enum { FIND_PLANT = 0, FIND_LAW = 1 };
  * is, a name as the absolute path of the file found.  0, or -1 with the message in err. */
 int find_resolve(int kind, const char *what, char *out, size_t outlen, char *err, size_t errlen);
 
+/* 1 if path names a plugin: its name ends in ".so".  Data is data: a file is loaded as a
+ * plugin (and its code run) only when the user names it so; a shared object by another
+ * name is refused by find_source without being loaded. */
+int find_is_plugin_name(const char *path);
+
 /* Where opening what (a name or a path) of the kind starts: source as given or found
  * (find_resolve), path its absolute real path (source itself when it does not exist: the
- * reader then says so), reader the plugin to load -- the file itself when it is a shared
- * object, else the kind's built-in reader (plantfile.so, lawfile.so) of the plugin folder.
- * 1 for a plugin, 0 for a file the built-in reader takes, -1 with the message in err. */
+ * reader then says so), reader the plugin to load -- the file itself when it is named as
+ * a plugin (find_is_plugin_name), else the kind's built-in reader (plantfile.so,
+ * lawfile.so) of the plugin folder.  1 for a plugin, 0 for a file the built-in reader
+ * takes, -1 with the message in err (also for a shared object not named .so). */
 int find_source(int kind, const char *what, char *source, size_t slen, char *path, size_t plen,
                 char *reader, size_t rlen, char *err, size_t errlen);
 

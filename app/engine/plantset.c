@@ -152,7 +152,7 @@ void ps_close(ps_set *s)
 const char *ps_sha256(ps_set *s, char *err, size_t errlen)
 {
     if (!s->sha256[0]) {
-        if (ldr_is_elf(s->source))
+        if (find_is_plugin_name(s->source))
             snprintf(s->sha256, sizeof s->sha256, "%s", s->plugin.sha256);
         else if (util_sha256_file(s->source, s->sha256, err, errlen))
             return NULL;
