@@ -23,19 +23,12 @@
 
 static const double H = 1e-3; /* s, the standard 1 kHz sample */
 
-/* The build folder holding share/sarec. */
-static const char *build_dir(void)
-{
-    const char *b = getenv("SAREC_BUILD");
-    return b && *b ? b : "build";
-}
-
 /* Load the shipped S4T table and copy out one surface. */
 static act_params s4t(const char *surface)
 {
     char path[512], err[UTIL_ERRLEN];
     act_table t;
-    snprintf(path, sizeof path, "%s/share/sarec/actuators/s4t.act", build_dir());
+    tu_build_path(path, sizeof path, "share/sarec/actuators/s4t.act");
     if (act_table_load(&t, path, err, sizeof err))
         fail_msg("%s", err);
     const act_params *p = act_table_find(&t, surface);
@@ -567,15 +560,18 @@ static void test_shipped(void **state)
 
 int main(void)
 {
-    char dir[512];
-    snprintf(dir, sizeof dir, "%s/share/sarec", build_dir());
-    setenv("SAREC_DATADIR", dir, 1); /* before the first util_data_dir() */
+    tu_use_build();
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_frequency_response), cmocka_unit_test(test_big_steps),
-        cmocka_unit_test(test_position_release),   cmocka_unit_test(test_rate_release),
-        cmocka_unit_test(test_delay),              cmocka_unit_test(test_delay_switch),
-        cmocka_unit_test(test_limits_switch),      cmocka_unit_test(test_reset),
-        cmocka_unit_test(test_create_errors),      cmocka_unit_test(test_table_errors),
+        cmocka_unit_test(test_frequency_response),
+        cmocka_unit_test(test_big_steps),
+        cmocka_unit_test(test_position_release),
+        cmocka_unit_test(test_rate_release),
+        cmocka_unit_test(test_delay),
+        cmocka_unit_test(test_delay_switch),
+        cmocka_unit_test(test_limits_switch),
+        cmocka_unit_test(test_reset),
+        cmocka_unit_test(test_create_errors),
+        cmocka_unit_test(test_table_errors),
         cmocka_unit_test(test_shipped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -699,12 +699,18 @@ static void test_file_check(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_derivatives), cmocka_unit_test(test_piecewise_zero_derivatives),
-        cmocka_unit_test(test_sweep_shape), cmocka_unit_test(test_windows),
-        cmocka_unit_test(test_fade),        cmocka_unit_test(test_shapes),
-        cmocka_unit_test(test_schroeder),   cmocka_unit_test(test_multichannel),
-        cmocka_unit_test(test_noise),       cmocka_unit_test(test_randms),
-        cmocka_unit_test(test_bad_specs),   cmocka_unit_test(test_input_file),
+        cmocka_unit_test(test_derivatives),
+        cmocka_unit_test(test_piecewise_zero_derivatives),
+        cmocka_unit_test(test_sweep_shape),
+        cmocka_unit_test(test_windows),
+        cmocka_unit_test(test_fade),
+        cmocka_unit_test(test_shapes),
+        cmocka_unit_test(test_schroeder),
+        cmocka_unit_test(test_multichannel),
+        cmocka_unit_test(test_noise),
+        cmocka_unit_test(test_randms),
+        cmocka_unit_test(test_bad_specs),
+        cmocka_unit_test(test_input_file),
         cmocka_unit_test(test_file_check),
     };
     return cmocka_run_group_tests_name("excite", tests, NULL, NULL);

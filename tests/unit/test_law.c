@@ -123,15 +123,8 @@ static void pack_channels(msgpack_packer *pk, const chan *c, size_t n)
     }
 }
 
-/* The path of file name in the temporary folder (a static buffer per slot). */
-static const char *tpath(const char *name)
-{
-    static char buf[4][256];
-    static int k;
-    k = (k + 1) % 4;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", fx.dir, name);
-    return buf[k];
-}
+/* The path of file name in the temporary folder. */
+static const char *tpath(const char *name) { return tu_path_in(fx.dir, name); }
 
 /* Write s as file name in the temporary folder; returns its path. */
 static const char *write_law(const spec *s, const char *name)
@@ -235,16 +228,9 @@ static int slot_of(const law_std *ls, const char *name, int sensor)
 
 static int group_setup(void **state)
 {
-    const char *b = getenv("SAREC_BUILD");
-    char buf[1024], err[UTIL_ERRLEN];
-    if (!b || !*b)
-        b = "build";
-    snprintf(buf, sizeof buf, "%s/lib/sarec/plugins", b);
-    setenv("SAREC_PLUGINDIR", buf, 0);
-    snprintf(buf, sizeof buf, "%s/share/sarec", b);
-    setenv("SAREC_DATADIR", buf, 0);
-    snprintf(fx.dir, sizeof fx.dir, "/tmp/test_law_XXXXXX");
-    if (!mkdtemp(fx.dir))
+    char err[UTIL_ERRLEN];
+    tu_use_build();
+    if (tu_tmpdir_make(fx.dir, sizeof fx.dir, "law"))
         return -1;
     if (std_load_named(&fx.s4t, "S4T", err, sizeof err) ||
         law_std_make(&fx.ls, &fx.s4t, err, sizeof err)) {
@@ -256,10 +242,8 @@ static int group_setup(void **state)
 
 static int group_teardown(void **state)
 {
-    char cmd[128];
     std_free(&fx.s4t);
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", fx.dir);
-    return system(cmd) == 0 ? 0 : -1;
+    return tu_tmpdir_remove(fx.dir);
 }
 
 /* The S4T slots: 18 feedback accelerometers in file order, then RCVCMD FLAPCMD HTCMD; the
@@ -761,9 +745,8 @@ static void test_open_with_std(void **state)
  * no standard: mapped onto the S4T's. */
 static void test_plugin(void **state)
 {
-    const char *b = getenv("SAREC_BUILD");
     char path[1024], err[UTIL_ERRLEN];
-    snprintf(path, sizeof path, "%s/tests/plugins/tp_law.so", b && *b ? b : "build");
+    tu_build_path(path, sizeof path, "tests/plugins/tp_law.so");
     if (access(path, R_OK) != 0)
         skip();
     law_set *l = calloc(1, sizeof *l);
@@ -885,14 +868,22 @@ static void test_text_refuse(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_std_slots),        cmocka_unit_test(test_map_pad_tustin),
-        cmocka_unit_test(test_binary_same),      cmocka_unit_test(test_pure_gain),
-        cmocka_unit_test(test_step_full_product), cmocka_unit_test(test_two_coexist),
-        cmocka_unit_test(test_refuse_states),    cmocka_unit_test(test_refuse_channels),
-        cmocka_unit_test(test_refuse_nan),       cmocka_unit_test(test_refuse_malformed),
-        cmocka_unit_test(test_refuse_name),      cmocka_unit_test(test_refuse_std_tustin),
-        cmocka_unit_test(test_open_with_std),    cmocka_unit_test(test_plugin),
-        cmocka_unit_test(test_text_pack),        cmocka_unit_test(test_text_refuse),
+        cmocka_unit_test(test_std_slots),
+        cmocka_unit_test(test_map_pad_tustin),
+        cmocka_unit_test(test_binary_same),
+        cmocka_unit_test(test_pure_gain),
+        cmocka_unit_test(test_step_full_product),
+        cmocka_unit_test(test_two_coexist),
+        cmocka_unit_test(test_refuse_states),
+        cmocka_unit_test(test_refuse_channels),
+        cmocka_unit_test(test_refuse_nan),
+        cmocka_unit_test(test_refuse_malformed),
+        cmocka_unit_test(test_refuse_name),
+        cmocka_unit_test(test_refuse_std_tustin),
+        cmocka_unit_test(test_open_with_std),
+        cmocka_unit_test(test_plugin),
+        cmocka_unit_test(test_text_pack),
+        cmocka_unit_test(test_text_refuse),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

@@ -14,18 +14,13 @@
 #include "loader.h"
 #include "plantset.h"
 #include "util.h"
+#include "testutil.h"
 
 static char g_dir[256];
 
-static const char *build_dir(void)
-{
-    const char *b = getenv("SAREC_BUILD");
-    return b && *b ? b : "build";
-}
-
 static void plugin_path(char *buf, size_t len, const char *name)
 {
-    snprintf(buf, len, "%s/tests/plugins/%s.so", build_dir(), name);
+    snprintf(buf, len, "%s/tests/plugins/%s.so", tu_build_dir(), name);
 }
 
 /* Load name expecting a refusal whose message contains both the path and want. */
@@ -122,7 +117,7 @@ static void test_not_shared_object(void **state)
     fclose(f);
     expect_refusal(path, SAREC_KIND_PLANT, "not a shared object (no ELF header)");
     /* a relocatable object file is ELF but not a shared object */
-    snprintf(path, sizeof path, "%s/obj/app/util.o", build_dir());
+    tu_build_path(path, sizeof path, "obj/app/engine/util.o");
     expect_refusal(path, SAREC_KIND_PLANT, "not a shared object (ELF type relocatable object)");
     snprintf(path, sizeof path, "%s/missing.so", g_dir);
     expect_refusal(path, SAREC_KIND_PLANT, "cannot open");
@@ -140,25 +135,27 @@ static void test_create_failed(void **state)
 
 static int setup(void **state)
 {
-    snprintf(g_dir, sizeof g_dir, "/tmp/sarec-test-loader-XXXXXX");
-    return mkdtemp(g_dir) ? 0 : -1;
+    return tu_tmpdir_make(g_dir, sizeof g_dir, "loader");
 }
 
 static int teardown(void **state)
 {
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", g_dir);
-    return system(cmd);
+    return tu_tmpdir_remove(g_dir);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_good),          cmocka_unit_test(test_other_major),
-        cmocka_unit_test(test_newer_minor),   cmocka_unit_test(test_no_entry),
-        cmocka_unit_test(test_wrong_kind),    cmocka_unit_test(test_null_function),
-        cmocka_unit_test(test_small_size),    cmocka_unit_test(test_other_architecture),
-        cmocka_unit_test(test_other_class),   cmocka_unit_test(test_not_shared_object),
+        cmocka_unit_test(test_good),
+        cmocka_unit_test(test_other_major),
+        cmocka_unit_test(test_newer_minor),
+        cmocka_unit_test(test_no_entry),
+        cmocka_unit_test(test_wrong_kind),
+        cmocka_unit_test(test_null_function),
+        cmocka_unit_test(test_small_size),
+        cmocka_unit_test(test_other_architecture),
+        cmocka_unit_test(test_other_class),
+        cmocka_unit_test(test_not_shared_object),
         cmocka_unit_test(test_create_failed),
     };
     return cmocka_run_group_tests_name("loader", tests, setup, teardown);

@@ -6,7 +6,6 @@
  */
 #include "sarec_plugin.h"
 
-#include <dirent.h>
 #include <dlfcn.h>
 #include <math.h>
 #include <msgpack.h>
@@ -20,6 +19,8 @@
 #include <unistd.h>
 
 #include <cmocka.h>
+
+#include "testutil.h"
 
 enum { NM = 2, NQ = 3, NS = 3, NI = 2, NO = 2, NPTS = NM * NQ };
 
@@ -215,15 +216,8 @@ static void write_plant(const char *path, const opts *o)
     msgpack_sbuffer_destroy(&sb);
 }
 
-/* path of file name in the test folder (a static buffer per slot). */
-static const char *tpath(const char *name)
-{
-    static char buf[4][192];
-    static int slot;
-    slot = (slot + 1) % 4;
-    snprintf(buf[slot], sizeof buf[slot], "%s/%s", fx.dir, name);
-    return buf[slot];
-}
+/* path of file name in the test folder. */
+static const char *tpath(const char *name) { return tu_path_in(fx.dir, name); }
 
 /* Read a whole file into a new buffer. */
 static unsigned char *slurp(const char *path, size_t *len)
@@ -717,11 +711,10 @@ static void test_python_writer(void **state)
 
 static int group_setup(void **state)
 {
-    const char *b = getenv("SAREC_BUILD");
     char so[512];
     sarec_plugin_entry_fn entry;
 
-    snprintf(so, sizeof so, "%s/lib/sarec/plugins/plantfile.so", b && *b ? b : "build");
+    tu_build_path(so, sizeof so, "lib/sarec/plugins/plantfile.so");
     fx.dl = dlopen(so, RTLD_NOW | RTLD_LOCAL);
     if (!fx.dl) {
         fprintf(stderr, "dlopen %s: %s\n", so, dlerror());
@@ -733,28 +726,12 @@ static int group_setup(void **state)
         return -1;
     }
     fx.api = (const sarec_plant_api *)entry();
-    snprintf(fx.dir, sizeof fx.dir, "/tmp/sarec_plantfile_XXXXXX");
-    if (!mkdtemp(fx.dir)) {
-        perror("mkdtemp");
-        return -1;
-    }
-    return 0;
+    return tu_tmpdir_make(fx.dir, sizeof fx.dir, "plantfile");
 }
 
 static int group_teardown(void **state)
 {
-    DIR *d = opendir(fx.dir);
-    struct dirent *e;
-    char p[512];
-
-    while (d && (e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
-            snprintf(p, sizeof p, "%s/%s", fx.dir, e->d_name);
-            unlink(p);
-        }
-    if (d)
-        closedir(d);
-    rmdir(fx.dir);
+    tu_tmpdir_remove(fx.dir);
     if (fx.dl)
         dlclose(fx.dl);
     return 0;
@@ -763,14 +740,22 @@ static int group_teardown(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_entry),         cmocka_unit_test(test_valid_arrays),
-        cmocka_unit_test(test_valid_binary),  cmocka_unit_test(test_two_instances),
-        cmocka_unit_test(test_bad_args),      cmocka_unit_test(test_truncated),
-        cmocka_unit_test(test_wrong_type),    cmocka_unit_test(test_dimensions),
-        cmocka_unit_test(test_nonfinite),     cmocka_unit_test(test_grid),
-        cmocka_unit_test(test_missing_and_count), cmocka_unit_test(test_channels),
-        cmocka_unit_test(test_version),       cmocka_unit_test(test_not_msgpack),
-        cmocka_unit_test(test_mutations),     cmocka_unit_test(test_python_writer),
+        cmocka_unit_test(test_entry),
+        cmocka_unit_test(test_valid_arrays),
+        cmocka_unit_test(test_valid_binary),
+        cmocka_unit_test(test_two_instances),
+        cmocka_unit_test(test_bad_args),
+        cmocka_unit_test(test_truncated),
+        cmocka_unit_test(test_wrong_type),
+        cmocka_unit_test(test_dimensions),
+        cmocka_unit_test(test_nonfinite),
+        cmocka_unit_test(test_grid),
+        cmocka_unit_test(test_missing_and_count),
+        cmocka_unit_test(test_channels),
+        cmocka_unit_test(test_version),
+        cmocka_unit_test(test_not_msgpack),
+        cmocka_unit_test(test_mutations),
+        cmocka_unit_test(test_python_writer),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }

@@ -6,7 +6,6 @@
 
 #include <cmocka.h>
 
-#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
@@ -20,6 +19,7 @@
 
 #include "record.h"
 #include "util.h"
+#include "testutil.h"
 
 static char tmpdir[64];
 static long disk_cap = -1; /* >= 0: a full disk; pwrite() past this many bytes fails */
@@ -58,8 +58,7 @@ static const char *pth(char *buf, size_t len, const char *name)
 static int setup(void **state)
 {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/sarec-test-record-XXXXXX");
-    if (!mkdtemp(tmpdir))
+    if (tu_tmpdir_make(tmpdir, sizeof tmpdir, "record"))
         return -1;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     return 0;
@@ -68,17 +67,8 @@ static int setup(void **state)
 /* Group teardown: remove every file left in the temporary directory, then the directory. */
 static int teardown(void **state)
 {
-    char p[512];
     (void)state;
-    DIR *d = opendir(tmpdir);
-    if (!d)
-        return -1;
-    struct dirent *e;
-    while ((e = readdir(d)))
-        if (strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
-            unlink(pth(p, sizeof p, e->d_name));
-    closedir(d);
-    return rmdir(tmpdir);
+    return tu_tmpdir_remove(tmpdir);
 }
 
 /* Read a vlen UTF-8 string attribute (fails the test if it is anything else). */
@@ -654,10 +644,14 @@ static void test_info(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_roundtrip),   cmocka_unit_test(test_exists_and_force),
-        cmocka_unit_test(test_failed_open), cmocka_unit_test(test_failed_append),
-        cmocka_unit_test(test_io_failure),  cmocka_unit_test(test_disk_stays_full),
-        cmocka_unit_test(test_flush),       cmocka_unit_test(test_event_cut),
+        cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_exists_and_force),
+        cmocka_unit_test(test_failed_open),
+        cmocka_unit_test(test_failed_append),
+        cmocka_unit_test(test_io_failure),
+        cmocka_unit_test(test_disk_stays_full),
+        cmocka_unit_test(test_flush),
+        cmocka_unit_test(test_event_cut),
         cmocka_unit_test(test_info),
     };
     return cmocka_run_group_tests(tests, setup, teardown);

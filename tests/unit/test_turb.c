@@ -33,14 +33,10 @@ typedef struct direct {
     void *inst;
 } direct;
 
-/* Point util_plugin_dir() at $SAREC_BUILD's plugins before anything asks for it. */
+/* Point util_plugin_dir() at the build's plugins before anything asks for it. */
 static int group_setup(void **state)
 {
-    const char *b = getenv("SAREC_BUILD");
-    char dir[1024];
-    snprintf(dir, sizeof dir, "%s/lib/sarec/plugins", b && *b ? b : "build");
-    if (!getenv("SAREC_PLUGINDIR"))
-        setenv("SAREC_PLUGINDIR", dir, 1);
+    tu_use_build();
     (void)state;
     return 0;
 }

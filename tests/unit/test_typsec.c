@@ -40,9 +40,8 @@ typedef struct plant {
 
 static int group_setup(void **state)
 {
-    const char *build = getenv("SAREC_BUILD");
     char path[1024];
-    snprintf(path, sizeof path, "%s/lib/sarec/plugins/typsec.so", build && *build ? build : "build");
+    tu_build_path(path, sizeof path, "lib/sarec/plugins/typsec.so");
     fixture *f = calloc(1, sizeof *f);
     if (!f)
         return -1;
@@ -462,10 +461,8 @@ static void test_info_and_grid(void **state)
 static void test_standard_file(void **state)
 {
     const fixture *f = *state;
-    const char *build = getenv("SAREC_BUILD");
     char alt[1024], err[512];
-    snprintf(alt, sizeof alt, "%s/share/sarec/standards/typsec.std",
-             build && *build ? build : "build");
+    tu_build_path(alt, sizeof alt, "share/sarec/standards/typsec.std");
     std_table t;
     if (std_load(&t, "models/typsec/typsec.std", err, sizeof err) != 0 &&
         std_load(&t, alt, err, sizeof err) != 0)

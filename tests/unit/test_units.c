@@ -65,8 +65,7 @@ static void test_signs(void **state)
 
 static void s4t_path(char *buf, size_t len)
 {
-    const char *b = getenv("SAREC_BUILD");
-    snprintf(buf, len, "%s/share/sarec/standards/s4t.std", b && *b ? b : "build");
+    tu_build_path(buf, len, "share/sarec/standards/s4t.std");
 }
 
 static void test_s4t_standard(void **state)

@@ -13,11 +13,23 @@
  * On failure each prints both values, the difference and the bound, with the expressions.
  * With SAREC_TOL_REPORT set each prints "TOL file:line ratio" (difference / bound) on
  * stderr, to see the margin a figure leaves on this machine's BLAS kernel.
+ *
+ * The build the tests run against (`make test` passes SAREC_BUILD):
+ * tu_build_dir(): $SAREC_BUILD, else "build".
+ * tu_build_path(buf, len, rel): buf = that folder/rel; returns buf.
+ * tu_use_build(): SAREC_DATADIR and SAREC_PLUGINDIR (where not set already) to its
+ *   share/sarec and lib/sarec/plugins, for util_data_dir() and util_plugin_dir().
+ *
+ * A temporary folder for a group of tests (made by its setup, removed by its teardown):
+ * tu_tmpdir_make(dir, len, tag): dir = a new /tmp/sarec-test-TAG-XXXXXX; 0, or -1.
+ * tu_tmpdir_remove(dir): remove it and everything in it; 0, or -1.
+ * tu_path_in(dir, name): "dir/name" in one of four static buffers (four paths at once).
  */
 #ifndef SAREC_TESTUTIL_H
 #define SAREC_TESTUTIL_H
 
 #include <complex.h>
+#include <ftw.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -105,5 +117,60 @@ static inline void tu_assert_close_n(size_t n, const double *a, const double *b,
     tu_assert_cclose((a), (b), (rtol), (floor), #a, #b, __FILE__, __LINE__)
 #define assert_close_n(n, a, b, rtol, floor) \
     tu_assert_close_n((n), (a), (b), (rtol), (floor), #a, #b, __FILE__, __LINE__)
+
+/* The build folder holding bin/, lib/sarec/plugins, share/sarec and tests/plugins. */
+static inline const char *tu_build_dir(void)
+{
+    const char *b = getenv("SAREC_BUILD");
+    return b && *b ? b : "build";
+}
+
+/* buf = the build folder, a slash and rel; returns buf. */
+static inline char *tu_build_path(char *buf, size_t len, const char *rel)
+{
+    snprintf(buf, len, "%s/%s", tu_build_dir(), rel);
+    return buf;
+}
+
+/* Point util_data_dir() and util_plugin_dir() at the build's share/sarec and
+ * lib/sarec/plugins, unless SAREC_DATADIR / SAREC_PLUGINDIR say otherwise already.  Call
+ * it before anything asks for either folder: each is read once. */
+static inline void tu_use_build(void)
+{
+    char buf[1024];
+    setenv("SAREC_PLUGINDIR", tu_build_path(buf, sizeof buf, "lib/sarec/plugins"), 0);
+    setenv("SAREC_DATADIR", tu_build_path(buf, sizeof buf, "share/sarec"), 0);
+}
+
+static inline int tu_tmpdir_make(char *dir, size_t len, const char *tag)
+{
+    snprintf(dir, len, "/tmp/sarec-test-%s-XXXXXX", tag);
+    if (!mkdtemp(dir)) {
+        perror(dir);
+        return -1;
+    }
+    return 0;
+}
+
+static inline int tu_remove_one(const char *path, const struct stat *st, int flag,
+                                struct FTW *ftw)
+{
+    (void)st, (void)flag, (void)ftw;
+    return remove(path);
+}
+
+static inline int tu_tmpdir_remove(const char *dir)
+{
+    return nftw(dir, tu_remove_one, 16, FTW_DEPTH | FTW_PHYS) == 0 ? 0 : -1;
+}
+
+static inline const char *tu_path_in(const char *dir, const char *name)
+{
+    static char buf[4][512];
+    static int k;
+    k = (k + 1) % 4;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
 
 #endif
