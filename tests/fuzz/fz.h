@@ -8,6 +8,10 @@
  *
  * The readers under test take a path, so the input is put in a memory file (memfd) and
  * handed over as /proc/self/fd/N: no disk traffic, nothing left behind.
+ *
+ * A harness of a reader plugin (fz_plant, fz_law) includes the plugin's source and drives
+ * its descriptor as the host does: fz_create() makes an instance of the input, fz_ss_alloc()
+ * the matrices its state-space call fills.
  */
 #ifndef SAREC_FZ_H
 #define SAREC_FZ_H
@@ -19,6 +23,8 @@
 #include <string.h>
 #include <sys/mman.h>
 #include <unistd.h>
+
+#include "sarec_plugin.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerInitialize(int *argc, char ***argv);
@@ -97,6 +103,52 @@ static inline void fz_refused(const char *err)
         verbose = getenv("FZ_VERBOSE") != NULL;
     if (verbose)
         fprintf(stderr, "refused: %s\n", err);
+}
+
+static inline void fz_quiet(void *ctx, int level, const char *msg)
+{
+    (void)ctx, (void)level, (void)msg;
+}
+
+/* create() of a reader plugin (its descriptor's function) on the input into *inst, with a
+ * host of this ABI whose log says nothing: 0, or -1 (the refusal goes to fz_refused). */
+static inline int fz_create(int (*create)(const sarec_host *host, const char *config,
+                                          void **inst, char *err, size_t errlen),
+                            const uint8_t *data, size_t size, void **inst)
+{
+    static const sarec_host host = {sizeof(sarec_host), SAREC_ABI_MAJOR, SAREC_ABI_MINOR, NULL,
+                                    fz_quiet};
+    char err[512];
+    *inst = NULL;
+    if (create(&host, fz_path(data, size), inst, err, sizeof err) != 0) {
+        fz_refused(err);
+        return -1;
+    }
+    return 0;
+}
+
+/* The matrices of a state-space model with n states, m inputs and p outputs (one element
+ * more each, so that none is empty). */
+typedef struct fz_ss {
+    double *A, *B, *C, *D;
+} fz_ss;
+
+/* Allocate them (zeroed): 1 when all four are there; free with fz_ss_free either way. */
+static inline int fz_ss_alloc(fz_ss *s, size_t n, size_t m, size_t p)
+{
+    s->A = calloc(n * n + 1, sizeof *s->A);
+    s->B = calloc(n * m + 1, sizeof *s->B);
+    s->C = calloc(p * n + 1, sizeof *s->C);
+    s->D = calloc(p * m + 1, sizeof *s->D);
+    return s->A && s->B && s->C && s->D;
+}
+
+static inline void fz_ss_free(fz_ss *s)
+{
+    free(s->A);
+    free(s->B);
+    free(s->C);
+    free(s->D);
 }
 
 #endif

@@ -5,26 +5,19 @@
 #include "../../plugins/lawfile/lawfile.c"
 #include "../../plugins/mpk/mpk.c" /* compiled into the plugin (PLUGIN_SRC_lawfile) */
 
-static void fz_log(void *ctx, int level, const char *msg) { (void)ctx, (void)level, (void)msg; }
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    static const sarec_host host = {sizeof(sarec_host), SAREC_ABI_MAJOR, SAREC_ABI_MINOR, NULL,
-                                    fz_log};
     char err[512];
-    void *inst = NULL;
+    void *inst;
     sarec_law_info in;
-    if (lf_api.create(&host, fz_path(data, size), &inst, err, sizeof err) != 0) {
-        fz_refused(err);
+    if (fz_create(lf_api.create, data, size, &inst) != 0)
         return 0;
-    }
     memset(&in, 0, sizeof in);
     if (lf_api.info(inst, &in, err, sizeof err) == 0) {
         size_t n = in.n_states, ny = in.n_sensors, nu = in.n_controls;
-        double *A = calloc(n * n + 1, sizeof *A), *B = calloc(n * ny + 1, sizeof *B);
-        double *C = calloc(nu * n + 1, sizeof *C), *D = calloc(nu * ny + 1, sizeof *D);
-        if (A && B && C && D)
-            lf_api.ss(inst, A, B, C, D, err, sizeof err);
+        fz_ss m;
+        if (fz_ss_alloc(&m, n, ny, nu))
+            lf_api.ss(inst, m.A, m.B, m.C, m.D, err, sizeof err);
         size_t sum = strlen(in.name) + strlen(in.designer) + strlen(in.function);
         for (size_t i = 0; i < ny; i++)
             sum += strlen(in.sensors[i].name) + strlen(in.sensors[i].unit);
@@ -33,10 +26,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (size_t i = 0; in.state_names && i < n; i++)
             sum += strlen(in.state_names[i]);
         (void)sum;
-        free(A);
-        free(B);
-        free(C);
-        free(D);
+        fz_ss_free(&m);
     }
     lf_api.destroy(inst);
     return 0;
