@@ -1,7 +1,7 @@
 """`sarec law show` on a control-law plugin without --standard: the plugin of
 tests/plugins/tp_law.c names no standard, and its channels (NIBAFTZ, HTCMD) fit only the
 installed S4T standard, which is used and said to be inferred; --standard still overrides
-(and a standard its channels do not fit is refused).  Variants of one generated plugin: a
+(and a standard its channels do not fit is refused).  Variants of tp_law.c built with -D: a
 plugin that names its standard gets it, without a note; channels that fit no installed
 standard, or (with a data folder holding a second copy of S4T) several, are refused with
 one line naming the plugin and the field, exit 1."""
@@ -54,46 +54,13 @@ p = st.run("law", "show", "tp_law.so", "--standard", "typsec", check=False)
 print(p.stderr.strip())
 assert p.returncode == 1 and "NIBAFTZ" in p.stderr and p.stderr.count("\n") == 1, p.stderr
 
-# ---- a generated law plugin: its standard (or none) and its channels from -D
-SRC = r"""
-#include <stdlib.h>
-#include <string.h>
-#include "sarec_plugin.h"
-static const sarec_channel sens[] = {{SENS, "g", "up", "", SAREC_GROUP_ACCEL}};
-static const sarec_channel ctl[] = {{CTL, "deg", "ted", "", SAREC_GROUP_CMD}};
-static int l_create(const sarec_host *h, const char *c, void **inst, char *e, size_t n)
-{
-    *inst = malloc(1);
-    return *inst ? SAREC_OK : SAREC_ENOMEM;
-}
-static void l_destroy(void *inst) { free(inst); }
-static int l_info(void *inst, sarec_law_info *o, char *e, size_t n)
-{
-    memset(o, 0, sizeof *o);
-    o->name = "TestFSS_B_m050q040_v1";
-    o->n_states = 1;
-    o->n_sensors = 1;
-    o->n_controls = 1;
-    o->sensors = sens;
-    o->controls = ctl;
-    o->standard = STD;
-    return SAREC_OK;
-}
-static int l_ss(void *inst, double *A, double *B, double *C, double *D, char *e, size_t n)
-{
-    A[0] = -10, B[0] = 1, C[0] = 10, D[0] = 0;
-    return SAREC_OK;
-}
-static const sarec_law_api API = {
-    {SAREC_ABI_MAJOR, SAREC_ABI_MINOR, sizeof(sarec_law_api), SAREC_KIND_LAW, "gen_law", "1.0",
-     ""}, l_create, l_destroy, l_info, l_ss};
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void) { return &API.hdr; }
-"""
-open("gen_law.c", "w").write(SRC)
+# ---- variants of tests/plugins/tp_law.c: its standard (or none) and its channels from -D
 
 
 def gen(out, std, sens, ctl):
-    build("gen_law.c", out, f"-DSTD={std}", f'-DSENS="{sens}"', f'-DCTL="{ctl}"')
+    build(os.path.join(TOP, "tests/plugins/tp_law.c"), out, f"-DTP_LAW_STD={std}",
+          f'-DTP_LAW_SENS="{sens}"', f'-DTP_LAW_CTL="{ctl}"',
+          '-DTP_LAW_NAME="TestFSS_B_m050q040_v1"', '-DTP_LAW_PLUGIN="gen_law"')
 
 
 gen("ts_none.so", "NULL", "TSTEZ", "FLAPCMD")

@@ -1,5 +1,5 @@
 /* tp_common.h -- pieces shared by the loader test plugins: a one-state plant whose
- * descriptor each test plugin bends in one way. */
+ * descriptor each test plugin bends in one way (tp_law.c takes its create and destroy). */
 #ifndef TP_COMMON_H
 #define TP_COMMON_H
 
