@@ -1,10 +1,9 @@
 """`sarec psd` (whole process) beside scipy.signal.welch on the same data: the PSDs of the 50
 output channels of a 30 s, 1 kHz record (2048-sample blocks, 50 % overlap, Hann, constant
 detrend).  The record comes from the synthetic 120-state, 11-input, 50-output plant of
-bench_run.py.  sarec: process start, HDF5 read, FFTs and the CSV table (%.17g) written to a
+benchplant.py.  sarec: process start, HDF5 read, FFTs and the CSV table (%.17g) written to a
 file.  scipy: welch on the 50 channels already in memory as one (50, N) array, and
 separately h5py read + welch.  Best of 5 each; the two results are compared too."""
-import os
 import subprocess
 import time
 
@@ -12,28 +11,14 @@ import h5py
 import numpy as np
 from scipy import signal
 
+import benchplant
 import sarectest as st
+from benchplant import best
 
-std = os.path.join(os.environ.get("SAREC_TOP", os.path.dirname(st.SAREC) + "/../.."),
-                   "models/standards/s4t.std")
-if not os.path.exists(std):
-    std = os.path.join(os.path.dirname(os.path.abspath(st.SAREC)), "../share/sarec/standards/s4t.std")
-rows = [l.split(None, 5) for l in open(std) if l.strip() and not l.startswith("#")][1:]
-ins = [st.chan(r[0], r[2], r[3], r[1]) for r in rows if r[1] in ("POS", "RAT", "ACC", "WG", "WGDOT")]
-outs = [st.chan(r[0], r[2], r[3], r[1]) for r in rows if r[1] in ("ACCEL", "STRAIN")]
-assert len(outs) == 50, len(outs)
-rng = np.random.default_rng(3)
-freqs = np.sort(rng.uniform(1, 60, 60))
-st.random_plant("bench.plant", freqs, rng.uniform(0.01, 0.05, 60), ins, outs, seed=5, binary=True)
+outs = benchplant.write("bench.plant")[2]
 subprocess.run([st.SAREC, "run", "--plant", "bench.plant", "--point", "0,0", "--duration", "30",
-                "--excite", "logsweep:HT:0.3:0.5-25", "--excite", "noise:FLAP:0.1:1-40",
-                "--excite", "sine:RCV:0.2:7",
-                "--out", "p.h5", "--force", "--quiet"], check=True)
+                *benchplant.EXCITE, "--out", "p.h5", "--force", "--quiet"], check=True)
 names = [c["name"] for c in outs]
-
-
-def best(fn, k=5):
-    return min(fn() for _ in range(k))
 
 
 def sarec_once():

@@ -1,11 +1,10 @@
 """Real-time factor of `sarec run` (whole process) beside scipy.signal.lsim on the same
 120-state, 11-input, 50-output plant, 30 s at 1 kHz, all channels recorded.
 
-The plant: 60 lightly damped modes between 1 and 60 Hz, S4T channels (3 surfaces x
+The plant (benchplant.py): 60 lightly damped modes between 1 and 60 Hz, S4T channels (3 surfaces x
 POS/RAT/ACC, WG, WGDOT in; 38 accelerometers and 12 strain gauges out), random but fixed
 B, C, D.  scipy runs ZOH (interp=False) with OPENBLAS_NUM_THREADS=1 on the inputs sarec
 recorded.  Best of 5 for each."""
-import os
 import subprocess
 import time
 
@@ -13,34 +12,19 @@ import h5py
 import numpy as np
 from scipy import signal
 
+import benchplant
 import sarecfiles
 import sarectest as st
+from benchplant import best
 
-std = os.path.join(os.environ.get("SAREC_TOP", os.path.dirname(st.SAREC) + "/../.."),
-                   "models/standards/s4t.std")
-if not os.path.exists(std):
-    std = os.path.join(os.path.dirname(os.path.abspath(st.SAREC)), "../share/sarec/standards/s4t.std")
-rows = [l.split(None, 5) for l in open(std) if l.strip() and not l.startswith("#")][1:]
-ins = [st.chan(r[0], r[2], r[3], r[1]) for r in rows if r[1] in ("POS", "RAT", "ACC", "WG", "WGDOT")]
-outs = [st.chan(r[0], r[2], r[3], r[1]) for r in rows if r[1] in ("ACCEL", "STRAIN")]
-assert len(ins) == 11 and len(outs) == 50, (len(ins), len(outs))
-rng = np.random.default_rng(3)
-freqs = np.sort(rng.uniform(1, 60, 60))
-models = st.random_plant("bench.plant", freqs, rng.uniform(0.01, 0.05, 60), ins, outs, seed=5,
-                         binary=True)
+rows, ins, outs, models = benchplant.write("bench.plant")
 A, B, C, D = models[0]
-excite = ["--excite", "logsweep:HT:0.3:0.5-25", "--excite", "noise:FLAP:0.1:1-40",
-          "--excite", "sine:RCV:0.2:7"]
-
-
-def best(fn, k=5):
-    return min(fn() for _ in range(k))
 
 
 def sarec_once():
     t0 = time.perf_counter()
     subprocess.run([st.SAREC, "run", "--plant", "bench.plant", "--point", "0,0", "--duration", "30",
-                    *excite, "--out", "b.h5", "--force", "--quiet"], check=True)
+                    *benchplant.EXCITE, "--out", "b.h5", "--force", "--quiet"], check=True)
     return time.perf_counter() - t0
 
 
@@ -107,9 +91,9 @@ bench_law("sys2.law", 12, "GLA")
 def closed_once():
     t0 = time.perf_counter()
     subprocess.run([st.SAREC, "run", "--plant", "bench.plant", "--point", "0,0", "--duration", "30",
-                    *excite, "--law1", "sys1.law", "--law2", "sys2.law", "--turb", "dryden",
-                    "--set", "cmd_fdbk=closed", "--at", "15:law=2", "--out", "c.h5", "--force",
-                    "--quiet"], check=True)
+                    *benchplant.EXCITE, "--law1", "sys1.law", "--law2", "sys2.law", "--turb",
+                    "dryden", "--set", "cmd_fdbk=closed", "--at", "15:law=2", "--out", "c.h5",
+                    "--force", "--quiet"], check=True)
     return time.perf_counter() - t0
 
 
