@@ -89,37 +89,50 @@ static void pstr(msgpack_packer *pk, const char *s)
     msgpack_pack_str_with_body(pk, s, strlen(s));
 }
 
-/* Pack a matrix of count values, as an array or a bin of little-endian float64. */
-static void pack_matrix(msgpack_packer *pk, const double *m, size_t count, int binary)
+/* Pack the 8 bytes of v little-endian, taken from msgpack-c's own float64 encoding of it
+ * (0xcb, then the bytes big-endian) in reverse: not the byte arithmetic of the reader or of
+ * lawtext.c's writer, so that a bin matrix checks them. */
+static void pack_le64(msgpack_packer *pk, double v)
 {
-    if (!binary) {
-        msgpack_pack_array(pk, count);
-        for (size_t i = 0; i < count; i++)
-            msgpack_pack_double(pk, m[i]);
-        return;
-    }
-    msgpack_pack_bin(pk, 8 * count);
-    for (size_t i = 0; i < count; i++) {
-        unsigned char b[8];
-        uint64_t u;
-        memcpy(&u, &m[i], sizeof u);
-        for (int k = 0; k < 8; k++)
-            b[k] = (unsigned char)(u >> (8 * k));
-        msgpack_pack_bin_body(pk, b, 8);
-    }
+    msgpack_sbuffer be;
+    msgpack_packer bp;
+    unsigned char le[8];
+    msgpack_sbuffer_init(&be);
+    msgpack_packer_init(&bp, &be, msgpack_sbuffer_write);
+    msgpack_pack_double(&bp, v);
+    assert_int_equal(be.size, 9);
+    assert_int_equal((unsigned char)be.data[0], 0xcb);
+    for (int k = 0; k < 8; k++)
+        le[k] = (unsigned char)be.data[8 - k];
+    msgpack_pack_bin_body(pk, le, 8);
+    msgpack_sbuffer_destroy(&be);
 }
 
-/* Pack a channel list. */
+/* Pack a matrix of count values: an array of float64, or (binary) a bin of their 8 * count
+ * little-endian bytes. */
+static void pack_matrix(msgpack_packer *pk, const double *m, size_t count, int binary)
+{
+    if (binary)
+        msgpack_pack_bin(pk, 8 * count);
+    else
+        msgpack_pack_array(pk, count);
+    for (size_t i = 0; i < count; i++)
+        if (binary)
+            pack_le64(pk, m[i]);
+        else
+            msgpack_pack_double(pk, m[i]);
+}
+
+/* Pack a channel list: for each channel a map of its five fields. */
 static void pack_channels(msgpack_packer *pk, const chan *c, size_t n)
 {
     msgpack_pack_array(pk, n);
     for (size_t i = 0; i < n; i++) {
+        const char *kv[10] = {"name", c[i].name, "unit", c[i].unit, "sign", c[i].sign,
+                              "description", "test channel", "group", c[i].group};
         msgpack_pack_map(pk, 5);
-        pstr(pk, "name"), pstr(pk, c[i].name);
-        pstr(pk, "unit"), pstr(pk, c[i].unit);
-        pstr(pk, "sign"), pstr(pk, c[i].sign);
-        pstr(pk, "description"), pstr(pk, "test channel");
-        pstr(pk, "group"), pstr(pk, c[i].group);
+        for (int k = 0; k < 10; k++)
+            pstr(pk, kv[k]);
     }
 }
 
@@ -216,6 +229,16 @@ static void refuse(const spec *s, const char *name, ...)
     free(l);
 }
 
+/* The default law (spec_default into s) with one change, the statement(s) change, written
+ * as name and refused as by refuse() with the fragments that follow.  A comma in change
+ * must stand inside parentheses (a compound literal's braces do not protect it). */
+#define REFUSE_CHANGED(s, change, name, ...)                                                  \
+    do {                                                                                      \
+        spec_default(&(s));                                                                   \
+        change;                                                                               \
+        refuse(&(s), name, __VA_ARGS__, NULL);                                                \
+    } while (0)
+
 /* The slot in ls of the standard channel called name (sensor = 1: feedback set). */
 static int slot_of(const law_std *ls, const char *name, int sensor)
 {
@@ -276,6 +299,32 @@ static void test_std_slots(void **state)
     std_free(&t);
 }
 
+/* Element (r, c) of a padded matrix holding the 2 x 2 matrix m (row-major) at rows rs[0..1]
+ * and columns cs[0..1], zeros elsewhere. */
+static double padded(const double *m, const int *rs, const int *cs, int r, int c)
+{
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++)
+            if (rs[a] == r && cs[b] == c)
+                return m[a * 2 + b];
+    return 0.0;
+}
+
+/* Every element of the rows x cols matrix got (called what) against padded(m, rs, cs):
+ * within rtol x scale. */
+static void check_padded(const char *what, const double *got, int rows, int cols,
+                         const double *m, const int *rs, const int *cs, double rtol,
+                         double scale)
+{
+    for (int r = 0; r < rows; r++)
+        for (int c = 0; c < cols; c++) {
+            double want = padded(m, rs, cs, r, c);
+            if (!(fabs(got[r * cols + c] - want) <= rtol * fabs(scale)))
+                print_error("%s[%d][%d]:\n", what, r, c);
+            assert_close_s(got[r * cols + c], want, rtol, scale);
+        }
+}
+
 /* Mapping, conversion, padding and Tustin against the closed form for a diagonal A. */
 static void test_map_pad_tustin(void **state)
 {
@@ -328,36 +377,13 @@ static void test_map_pad_tustin(void **state)
             sc = fmax(sc, fabs(Cd[i][j]));
             sd = fmax(sd, fabs(Dd[i][j]));
         }
-    for (int i = 0; i < LAW_STATES; i++)
-        for (int j = 0; j < LAW_STATES; j++) {
-            double want = (i == j && i < 2) ? Ad[i] : 0.0;
-            assert_close_s(l->Ad[i * LAW_STATES + j], want, 1e-14, fmax(fabs(Ad[0]), fabs(Ad[1])));
-        }
-    for (int i = 0; i < LAW_STATES; i++)
-        for (int j = 0; j < LAW_SENSORS; j++) {
-            double want = 0;
-            for (int jj = 0; jj < 2; jj++)
-                if (i < 2 && j == sy[jj])
-                    want = Bd[i][jj];
-            assert_close_s(l->Bd[i * LAW_SENSORS + j], want, 1e-13, sb);
-        }
-    for (int k = 0; k < LAW_CONTROLS; k++) {
-        for (int i = 0; i < LAW_STATES; i++) {
-            double want = 0;
-            for (int kk = 0; kk < 2; kk++)
-                if (i < 2 && k == su[kk])
-                    want = Cd[kk][i];
-            assert_close_s(l->Cd[k * LAW_STATES + i], want, 1e-12, sc);
-        }
-        for (int j = 0; j < LAW_SENSORS; j++) {
-            double want = 0;
-            for (int kk = 0; kk < 2; kk++)
-                for (int jj = 0; jj < 2; jj++)
-                    if (k == su[kk] && j == sy[jj])
-                        want = Dd[kk][jj];
-            assert_close_s(l->Dd[k * LAW_SENSORS + j], want, 1e-12, sd);
-        }
-    }
+    const double Adm[2][2] = {{Ad[0], 0.0}, {0.0, Ad[1]}};
+    const int sx[2] = {0, 1}; /* the law's 2 states are the padded form's first */
+    check_padded("Ad", l->Ad, LAW_STATES, LAW_STATES, &Adm[0][0], sx, sx, 1e-14,
+                 fmax(fabs(Ad[0]), fabs(Ad[1])));
+    check_padded("Bd", l->Bd, LAW_STATES, LAW_SENSORS, &Bd[0][0], sx, sy, 1e-13, sb);
+    check_padded("Cd", l->Cd, LAW_CONTROLS, LAW_STATES, &Cd[0][0], su, sx, 1e-12, sc);
+    check_padded("Dd", l->Dd, LAW_CONTROLS, LAW_SENSORS, &Dd[0][0], su, sy, 1e-12, sd);
     assert_true(l->rcond > 0.5 && l->rcond <= 1.0);
     law_free(l);
     law_free(l); /* twice is harmless */
@@ -424,6 +450,18 @@ static void test_pure_gain(void **state)
     free(l);
 }
 
+/* Row r of M z + N y for a padded law's state z and sensors y (M: LAW_STATES columns, N:
+ * LAW_SENSORS), summed in index order, z's terms first. */
+static double row_sum(const double *M, const double *z, const double *N, const double *y, int r)
+{
+    double acc = 0;
+    for (int i = 0; i < LAW_STATES; i++)
+        acc += M[r * LAW_STATES + i] * z[i];
+    for (int j = 0; j < LAW_SENSORS; j++)
+        acc += N[r * LAW_SENSORS + j] * y[j];
+    return acc;
+}
+
 /* law_step equals the full padded 40-state product (bit for bit), and law_reset zeroes. */
 static void test_step_full_product(void **state)
 {
@@ -442,22 +480,10 @@ static void test_step_full_product(void **state)
     for (int step = 0; step < 200; step++) {
         for (int j = 0; j < LAW_SENSORS; j++)
             y[j] = sin(0.05 * step * (j + 1));
-        for (int k = 0; k < LAW_CONTROLS; k++) {
-            double acc = 0;
-            for (int i = 0; i < LAW_STATES; i++)
-                acc += l->Cd[k * LAW_STATES + i] * z[i];
-            for (int j = 0; j < LAW_SENSORS; j++)
-                acc += l->Dd[k * LAW_SENSORS + j] * y[j];
-            uref[k] = acc;
-        }
-        for (int i = 0; i < LAW_STATES; i++) {
-            double acc = 0;
-            for (int j = 0; j < LAW_STATES; j++)
-                acc += l->Ad[i * LAW_STATES + j] * z[j];
-            for (int j = 0; j < LAW_SENSORS; j++)
-                acc += l->Bd[i * LAW_SENSORS + j] * y[j];
-            zn[i] = acc;
-        }
+        for (int k = 0; k < LAW_CONTROLS; k++)
+            uref[k] = row_sum(l->Cd, z, l->Dd, y, k);
+        for (int i = 0; i < LAW_STATES; i++)
+            zn[i] = row_sum(l->Ad, z, l->Bd, y, i);
         memcpy(z, zn, sizeof z);
         law_step(l, y, u);
         /* the same sums in another order (BLAS, whichever kernel): equal to rounding, a
@@ -524,56 +550,36 @@ static void test_refuse_states(void **state)
 static void test_refuse_channels(void **state)
 {
     spec s;
-    spec_default(&s);
-    s.sens[1] = (chan){"SGRUB", "microstrain", "tension", "STRAIN"};
-    refuse(&s, "strain.law", "field 'sensors[1].name'", "'SGRUB'", "not in the S4T feedback set",
-           "STRAIN", NULL);
-    spec_default(&s);
-    s.sens[0].name = "W1LZ";
-    refuse(&s, "w1lz.law", "field 'sensors[0].name'", "not in the S4T feedback set", NULL);
-    spec_default(&s);
-    s.sens[0].name = "NOSUCH";
-    refuse(&s, "unknown.law", "field 'sensors[0].name'", "'NOSUCH' is not a channel of the S4T",
-           NULL);
-    spec_default(&s);
-    s.ctl[1] = (chan){"HTPOS", "deg", "ted", "POS"};
-    refuse(&s, "pos.law", "field 'controls[1].name'", "not a command (CMD) channel", "POS",
-           NULL);
-    spec_default(&s);
-    s.ctl[1] = s.ctl[0];
-    s.ctl[1].unit = "deg"; /* same standard channel under a different unit: */
-    refuse(&s, "dup.law", "field 'controls[1].name'", "duplicate", NULL); /* the reader */
-    spec_default(&s);
-    s.sens[0].unit = "furlong";
-    refuse(&s, "unit.law", "field 'sensors[0].unit'", "unknown unit 'furlong'", NULL);
-    spec_default(&s);
-    s.sens[0].unit = "deg";
-    refuse(&s, "dim.law", "field 'sensors[0].unit'", "'deg' cannot be converted to 'g'", NULL);
-    spec_default(&s);
-    s.ctl[0].sign = "starboard";
-    refuse(&s, "sign.law", "field 'controls[0].sign'", "'starboard'", NULL);
-    spec_default(&s);
-    s.sens[0].group = "LOAD";
-    refuse(&s, "group.law", "field 'sensors[0].group'", "LOAD", NULL);
-    spec_default(&s);
-    s.sens[0].group = "POS";
-    refuse(&s, "group2.law", "field 'sensors[0].group'", "unknown group 'POS'", NULL);
+    REFUSE_CHANGED(s, s.sens[1] = ((chan){"SGRUB", "microstrain", "tension", "STRAIN"}),
+                   "strain.law", "field 'sensors[1].name'", "'SGRUB'",
+                   "not in the S4T feedback set", "STRAIN");
+    REFUSE_CHANGED(s, s.sens[0].name = "W1LZ", "w1lz.law", "field 'sensors[0].name'",
+                   "not in the S4T feedback set");
+    REFUSE_CHANGED(s, s.sens[0].name = "NOSUCH", "unknown.law", "field 'sensors[0].name'",
+                   "'NOSUCH' is not a channel of the S4T");
+    REFUSE_CHANGED(s, s.ctl[1] = ((chan){"HTPOS", "deg", "ted", "POS"}), "pos.law",
+                   "field 'controls[1].name'", "not a command (CMD) channel", "POS");
+    /* the same standard channel under a different unit: the reader's duplicate */
+    REFUSE_CHANGED(s, s.ctl[1] = s.ctl[0]; s.ctl[1].unit = "deg", "dup.law",
+                   "field 'controls[1].name'", "duplicate");
+    REFUSE_CHANGED(s, s.sens[0].unit = "furlong", "unit.law", "field 'sensors[0].unit'",
+                   "unknown unit 'furlong'");
+    REFUSE_CHANGED(s, s.sens[0].unit = "deg", "dim.law", "field 'sensors[0].unit'",
+                   "'deg' cannot be converted to 'g'");
+    REFUSE_CHANGED(s, s.ctl[0].sign = "starboard", "sign.law", "field 'controls[0].sign'",
+                   "'starboard'");
+    REFUSE_CHANGED(s, s.sens[0].group = "LOAD", "group.law", "field 'sensors[0].group'", "LOAD");
+    REFUSE_CHANGED(s, s.sens[0].group = "POS", "group2.law", "field 'sensors[0].group'",
+                   "unknown group 'POS'");
 }
 
 /* Non-finite values, in the array and the bin encoding. */
 static void test_refuse_nan(void **state)
 {
     spec s;
-    spec_default(&s);
-    s.binary = 1;
-    s.B[1] = NAN;
-    refuse(&s, "nan.law", "field 'B[1]'", "not finite (nan)", NULL);
-    spec_default(&s);
-    s.D[3] = -INFINITY;
-    refuse(&s, "inf.law", "field 'D[3]'", "not finite (-inf)", NULL);
-    spec_default(&s);
-    s.mach = NAN;
-    refuse(&s, "nanmach.law", "field 'design_mach'", "not finite", NULL);
+    REFUSE_CHANGED(s, s.binary = 1; s.B[1] = NAN, "nan.law", "field 'B[1]'", "not finite (nan)");
+    REFUSE_CHANGED(s, s.D[3] = -INFINITY, "inf.law", "field 'D[3]'", "not finite (-inf)");
+    REFUSE_CHANGED(s, s.mach = NAN, "nanmach.law", "field 'design_mach'", "not finite");
 }
 
 /* Malformed, truncated, empty and foreign files. */
@@ -607,56 +613,34 @@ static void test_refuse_malformed(void **state)
     assert_int_not_equal(law_open(l, tpath("missing.law"), &fx.ls, H, err, sizeof err), 0);
     assert_non_null(strstr(err, "missing.law"));
     free(l);
-    spec_default(&s);
-    s.format = "sarec-plant";
-    refuse(&s, "plant.law", "not a sarec control law", "'sarec-plant'", NULL);
-    spec_default(&s);
-    s.format_version = 2;
-    refuse(&s, "v2.law", "field 'format_version'", "unsupported version 2", NULL);
-    spec_default(&s);
-    s.omit = "D";
-    refuse(&s, "noD.law", "field 'D' missing", NULL);
-    spec_default(&s);
-    s.omit = "poc";
-    refuse(&s, "nopoc.law", "field 'poc' missing", NULL);
-    spec_default(&s);
-    s.n = 3; /* A written 3x3 from the 2x2 values, B short by nothing: shapes follow n */
-    s.omit = "states";
-    refuse(&s, "nostates.law", "field 'states' missing", NULL);
+    REFUSE_CHANGED(s, s.format = "sarec-plant", "plant.law", "not a sarec control law",
+                   "'sarec-plant'");
+    REFUSE_CHANGED(s, s.format_version = 2, "v2.law", "field 'format_version'",
+                   "unsupported version 2");
+    REFUSE_CHANGED(s, s.omit = "D", "noD.law", "field 'D' missing");
+    REFUSE_CHANGED(s, s.omit = "poc", "nopoc.law", "field 'poc' missing");
+    /* A written 3x3 from the 2x2 values, B short by nothing: shapes follow n */
+    REFUSE_CHANGED(s, s.n = 3; s.omit = "states", "nostates.law", "field 'states' missing");
 }
 
 /* The naming convention and the metadata words. */
 static void test_refuse_name(void **state)
 {
     spec s;
-    spec_default(&s);
-    s.mach = 0.9;
-    refuse(&s, "mach.law", "field 'design_mach'", "0.9", "NasaFSS_B_m095q050_v1", NULL);
-    spec_default(&s);
-    s.q = 60;
-    refuse(&s, "q.law", "field 'design_q_psf'", "60", NULL);
-    spec_default(&s);
-    s.designer = "Boeing";
-    refuse(&s, "des.law", "field 'designer'", "'Boeing'", NULL);
-    spec_default(&s);
-    s.configuration = "N";
-    refuse(&s, "conf.law", "field 'configuration'", "'N'", NULL);
-    spec_default(&s);
-    s.version = "v2";
-    refuse(&s, "ver.law", "field 'version'", "'v2'", NULL);
-    spec_default(&s);
-    s.function = "GLA";
-    refuse(&s, "func.law", "field 'function'", "'GLA'", "(function 'FSS')", NULL);
-    spec_default(&s);
-    s.function = "XYZ";
-    s.name = "NasaXYZ_B_m095q050_v1";
-    refuse(&s, "xyz.law", "field 'function'", "'XYZ' is not FSS, GLA or RQE", NULL);
-    spec_default(&s);
-    s.name = "NasaFSS_B_m95q050_v1";
-    refuse(&s, "badname.law", "field 'name'", "does not follow the naming convention", NULL);
-    spec_default(&s);
-    s.release_date = "March 2026";
-    refuse(&s, "date.law", "field 'release_date'", "YYYY-MM-DD", NULL);
+    REFUSE_CHANGED(s, s.mach = 0.9, "mach.law", "field 'design_mach'", "0.9",
+                   "NasaFSS_B_m095q050_v1");
+    REFUSE_CHANGED(s, s.q = 60, "q.law", "field 'design_q_psf'", "60");
+    REFUSE_CHANGED(s, s.designer = "Boeing", "des.law", "field 'designer'", "'Boeing'");
+    REFUSE_CHANGED(s, s.configuration = "N", "conf.law", "field 'configuration'", "'N'");
+    REFUSE_CHANGED(s, s.version = "v2", "ver.law", "field 'version'", "'v2'");
+    REFUSE_CHANGED(s, s.function = "GLA", "func.law", "field 'function'", "'GLA'",
+                   "(function 'FSS')");
+    REFUSE_CHANGED(s, s.function = "XYZ"; s.name = "NasaXYZ_B_m095q050_v1", "xyz.law",
+                   "field 'function'", "'XYZ' is not FSS, GLA or RQE");
+    REFUSE_CHANGED(s, s.name = "NasaFSS_B_m95q050_v1", "badname.law", "field 'name'",
+                   "does not follow the naming convention");
+    REFUSE_CHANGED(s, s.release_date = "March 2026", "date.law", "field 'release_date'",
+                   "YYYY-MM-DD");
     spec_default(&s);
     s.name = "NasaFSS_B_m095q050_v1.1";
     s.version = "v1.1";
@@ -674,26 +658,19 @@ static void test_refuse_std_tustin(void **state)
     spec s;
     char err[UTIL_ERRLEN];
     law_set *l = calloc(1, sizeof *l);
-    spec_default(&s);
-    s.standard = "typsec";
-    refuse(&s, "typsec.law", "field 'standard'", "'typsec'", "'S4T'", NULL);
-    spec_default(&s);
-    s.A[0] = 2.0 / H; /* M = I - (h/2) A has a zero on the diagonal */
-    refuse(&s, "pole.law", "field 'A'", "singular", "2/h = 2000 rad/s", NULL);
-    spec_default(&s);
-    s.A[0] = 2.0 / H * (1 + 1e-14);
-    refuse(&s, "nearpole.law", "ill-conditioned", NULL);
-    spec_default(&s);
-    s.A[1] = 1e12; /* poles -10, -40 rad/s, but M = I - (h/2) A is far from normal */
-    refuse(&s, "nonnormal.law", "ill-conditioned", NULL);
+    REFUSE_CHANGED(s, s.standard = "typsec", "typsec.law", "field 'standard'", "'typsec'",
+                   "'S4T'");
+    /* M = I - (h/2) A has a zero on the diagonal */
+    REFUSE_CHANGED(s, s.A[0] = 2.0 / H, "pole.law", "field 'A'", "singular", "2/h = 2000 rad/s");
+    REFUSE_CHANGED(s, s.A[0] = 2.0 / H * (1 + 1e-14), "nearpole.law", "ill-conditioned");
+    /* poles -10, -40 rad/s, but M = I - (h/2) A is far from normal */
+    REFUSE_CHANGED(s, s.A[1] = 1e12, "nonnormal.law", "ill-conditioned");
     /* a pole at or above a quarter of the Nyquist frequency (125 Hz at 1 kHz) */
-    spec_default(&s);
-    s.A[3] = -2 * M_PI * 130;
-    refuse(&s, "fast.law", "field 'A'", "(130 Hz)", "25% of the Nyquist frequency 500 Hz",
-           "raise the rate above 1040 Hz", NULL);
-    spec_default(&s);
-    s.A[0] = 0, s.A[1] = 1, s.A[2] = -pow(2 * M_PI * 600, 2), s.A[3] = -2 * 0.1 * 2 * M_PI * 600;
-    refuse(&s, "beyond.law", "field 'A'", "(600 Hz)", "Nyquist frequency 500 Hz", NULL);
+    REFUSE_CHANGED(s, s.A[3] = -2 * M_PI * 130, "fast.law", "field 'A'", "(130 Hz)",
+                   "25% of the Nyquist frequency 500 Hz", "raise the rate above 1040 Hz");
+    REFUSE_CHANGED(s, s.A[0] = 0; s.A[1] = 1; s.A[2] = -pow(2 * M_PI * 600, 2);
+                   s.A[3] = -2 * 0.1 * 2 * M_PI * 600, "beyond.law", "field 'A'", "(600 Hz)",
+                   "Nyquist frequency 500 Hz");
     spec_default(&s);
     s.A[3] = -2 * M_PI * 120; /* just below: accepted */
     law_set *ok = calloc(1, sizeof *ok);
