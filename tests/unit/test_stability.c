@@ -126,6 +126,18 @@ static void osc_block(double *D, int k, double f, double z)
     D[(k + 1) * N + k + 1] = -2.0 * z * w;
 }
 
+/* P = X Y for N x N matrices (row-major). */
+static void matmul(double *P, const double *X, const double *Y)
+{
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            double s = 0;
+            for (int k = 0; k < N; k++)
+                s += X[i * N + k] * Y[k * N + j];
+            P[i * N + j] = s;
+        }
+}
+
 static int family_A(void *ctx, double q, double *A, char *err, size_t errlen)
 {
     family *fam = ctx;
@@ -135,20 +147,8 @@ static int family_A(void *ctx, double q, double *A, char *err, size_t errlen)
     osc_block(D, 0, f1, z1);
     osc_block(D, 2, f2, z2);
     D[4 * N + 4] = r;
-    for (int i = 0; i < N; i++)
-        for (int j = 0; j < N; j++) {
-            double s = 0;
-            for (int k = 0; k < N; k++)
-                s += g_T[i * N + k] * D[k * N + j];
-            TD[i * N + j] = s;
-        }
-    for (int i = 0; i < N; i++)
-        for (int j = 0; j < N; j++) {
-            double s = 0;
-            for (int k = 0; k < N; k++)
-                s += TD[i * N + k] * g_Ti[k * N + j];
-            A[i * N + j] = s;
-        }
+    matmul(TD, g_T, D);
+    matmul(A, TD, g_Ti);
     return 0;
 }
 
