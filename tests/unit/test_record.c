@@ -71,6 +71,33 @@ static int teardown(void **state)
     return tu_tmpdir_remove(tmpdir);
 }
 
+/* A new record of the three channels CH3 at rate Hz, written at p (set to name in the
+ * temporary folder). */
+static rec_writer *new_rec(char *p, size_t len, const char *name, double rate)
+{
+    char err[UTIL_ERRLEN];
+    rec_writer *w = NULL;
+    pth(p, len, name);
+    if (rec_open(&w, p, 0, CH3, 3, rate, err, sizeof err) != 0)
+        fail_msg("%s", err);
+    return w;
+}
+
+/* Open the HDF5 file at path with flags (read-only, SWMR reader); it must open. */
+static hid_t open_h5(const char *path, unsigned flags)
+{
+    hid_t f = H5Fopen(path, flags, H5P_DEFAULT);
+    assert_true(f >= 0);
+    return f;
+}
+
+/* text (a message, a status) starts with start and, unless want is NULL, contains want. */
+static void expect_text(const char *text, const char *start, const char *want)
+{
+    if (strncmp(text, start, strlen(start)) != 0 || (want && !strstr(text, want)))
+        fail_msg("'%s' does not start with '%s' or lacks '%s'", text, start, want ? want : "");
+}
+
 /* Read a vlen UTF-8 string attribute (fails the test if it is anything else). */
 static void get_str(hid_t obj, const char *name, char *buf, size_t len)
 {
@@ -119,6 +146,15 @@ static size_t get_ds(hid_t f, const char *name, double **out)
     return (size_t)n;
 }
 
+/* The length of 1-D float64 dataset name (read whole). */
+static size_t ds_len(hid_t f, const char *name)
+{
+    double *x = NULL;
+    size_t n = get_ds(f, name, &x);
+    free(x);
+    return n;
+}
+
 /* Copy file src to dst byte for byte (a "crash snapshot" of a file being written). */
 static void copy_file(const char *src, const char *dst)
 {
@@ -160,14 +196,23 @@ static void append_block(rec_writer *w, size_t i0, size_t k, size_t stride)
     free(d);
 }
 
+/* A 1 kHz record (new_rec) with samples 0-9 flushed, and then the disk full (disk_cap 0). */
+static rec_writer *full_after_flush(char *p, size_t len, const char *name)
+{
+    char err[UTIL_ERRLEN];
+    rec_writer *w = new_rec(p, len, name, 1000);
+    append_block(w, 0, 10, 10);
+    assert_int_equal(rec_flush(w, err, sizeof err), 0);
+    disk_cap = 0;
+    return w;
+}
+
 static void test_roundtrip(void **state)
 {
     char p[512], err[UTIL_ERRLEN], s[256];
-    rec_writer *w = NULL;
     const double rate = 200.0; /* Hz */
     (void)state;
-    pth(p, sizeof p, "rt.h5");
-    assert_int_equal(rec_open(&w, p, 0, CH3, 3, rate, err, sizeof err), 0);
+    rec_writer *w = new_rec(p, sizeof p, "rt.h5", rate);
     append_block(w, 0, 5, 8);      /* stride > k */
     append_block(w, 5, 0, 4);      /* k == 0: no-op */
     append_block(w, 5, 3, 3);      /* stride == k */
@@ -185,8 +230,7 @@ static void test_roundtrip(void **state)
     assert_int_equal(rec_event(w, 1.0, NULL, "a", "b", err, sizeof err), -1);
     assert_int_equal(rec_close(w, "completed", err, sizeof err), 0);
 
-    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
-    assert_true(f >= 0);
+    hid_t f = open_h5(p, H5F_ACC_RDONLY);
     get_str(f, "format", s, sizeof s);
     assert_string_equal(s, "sarec-record");
     assert_true(get_num(f, "format_version", H5T_INTEGER) == 2);
@@ -290,8 +334,7 @@ static void test_exists_and_force(void **state)
     write_text(p, "precious\n");
     assert_int_equal(rec_open(&w, p, 0, CH3, 3, 100, err, sizeof err), -1);
     assert_null(w);
-    assert_true(strncmp(err, p, strlen(p)) == 0);
-    assert_non_null(strstr(err, "exists"));
+    expect_text(err, p, "exists");
     FILE *fp = fopen(p, "r");
     assert_non_null(fp);
     assert_non_null(fgets(buf, sizeof buf, fp));
@@ -302,8 +345,7 @@ static void test_exists_and_force(void **state)
     assert_int_equal(rec_open(&w, p, 1, CH3, 3, 100, err, sizeof err), 0);
     assert_int_equal(rec_close(w, "completed", err, sizeof err), 0);
     assert_int_equal(rec_is_hdf5(p), 1);
-    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
-    assert_true(f >= 0);
+    hid_t f = open_h5(p, H5F_ACC_RDONLY);
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 0);
     H5Fclose(f);
 
@@ -329,11 +371,10 @@ static void test_exists_and_force(void **state)
     assert_int_equal(rec_close(w, "completed", err, sizeof err), -1);
     assert_int_equal(rec_is_hdf5(p), 0);
     assert_int_equal(rec_is_hdf5(tmp), 1);
-    f = H5Fopen(tmp, H5F_ACC_RDONLY, H5P_DEFAULT);
-    assert_true(f >= 0);
+    f = open_h5(tmp, H5F_ACC_RDONLY);
     char s[256];
     get_str(f, "status", s, sizeof s);
-    assert_true(strncmp(s, "failed: cannot create: file exists", 34) == 0);
+    expect_text(s, "failed: cannot create: file exists", NULL);
     H5Fclose(f);
     unlink(tmp);
     unlink(p);
@@ -377,7 +418,7 @@ static void expect_no_file(const char *p, const rec_channel *ch, size_t nch, dou
     rec_writer *w = (rec_writer *)1;
     assert_int_equal(rec_open(&w, p, 1, ch, nch, rate, err, sizeof err), -1);
     assert_null(w);
-    assert_true(strncmp(err, p, strlen(p)) == 0);
+    expect_text(err, p, NULL);
     assert_null(strchr(err, '\n'));
     assert_int_not_equal(access(p, F_OK), 0);
 }
@@ -406,8 +447,7 @@ static void test_failed_open(void **state)
     disk_cap = -1;
     assert_int_equal(rc, -1);
     assert_null(w);
-    assert_true(strncmp(err, p, strlen(p)) == 0);
-    assert_non_null(strstr(err, "no space left on device"));
+    expect_text(err, p, "no space left on device");
     assert_int_not_equal(access(p, F_OK), 0);
 }
 
@@ -415,31 +455,25 @@ static void test_failed_append(void **state)
 {
     char p[512], err[UTIL_ERRLEN], s[256];
     double d[3 * 4] = {0};
-    rec_writer *w = NULL;
     (void)state;
-    pth(p, sizeof p, "fail.h5");
-    assert_int_equal(rec_open(&w, p, 0, CH3, 3, 50, err, sizeof err), 0);
+    rec_writer *w = new_rec(p, sizeof p, "fail.h5", 50);
     append_block(w, 0, 4, 4);
     assert_int_equal(rec_append(w, d, 4, 2, NULL, 0), -1); /* stride < k, no err buffer */
     assert_int_equal(rec_append(w, d, 4, 4, err, sizeof err), -1); /* failed: refused */
-    assert_true(strncmp(err, p, strlen(p)) == 0);
-    assert_non_null(strstr(err, "failed earlier: append: stride"));
+    expect_text(err, p, "failed earlier: append: stride");
     assert_int_equal(rec_samples(w), 4);
     assert_int_equal(rec_event(w, 0.1, "after", "", "", err, sizeof err), 0);
     assert_int_equal(rec_close(w, "completed", err, sizeof err), 0);
 
-    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
-    assert_true(f >= 0);
+    hid_t f = open_h5(p, H5F_ACC_RDONLY);
     get_str(f, "status", s, sizeof s);
-    assert_true(strncmp(s, "failed: ", 8) == 0);
-    assert_non_null(strstr(s, "stride"));
+    expect_text(s, "failed: ", "stride");
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 4);
     double *x = NULL;
     assert_int_equal(get_ds(f, "channels/h", &x), 4);
     assert_true(x[3] == val(1, 3));
     free(x);
-    assert_int_equal(get_ds(f, "time", &x), 4);
-    free(x);
+    assert_int_equal(ds_len(f, "time"), 4);
     H5Fclose(f);
     unlink(p);
 }
@@ -448,33 +482,23 @@ static void test_failed_append(void **state)
 static void test_io_failure(void **state)
 {
     char p[512], err[UTIL_ERRLEN], s[256];
-    rec_writer *w = NULL;
     double d[3 * 20] = {0};
     (void)state;
-    pth(p, sizeof p, "io.h5");
-    assert_int_equal(rec_open(&w, p, 0, CH3, 3, 1000, err, sizeof err), 0);
-    append_block(w, 0, 10, 10);
-    assert_int_equal(rec_flush(w, err, sizeof err), 0);
-    disk_cap = 0;
+    rec_writer *w = full_after_flush(p, sizeof p, "io.h5");
     assert_int_equal(rec_append(w, d, 20, 20, err, sizeof err), 0); /* cached */
     assert_int_equal(rec_flush(w, err, sizeof err), -1);
     disk_cap = -1;
-    assert_true(strncmp(err, p, strlen(p)) == 0);
-    assert_non_null(strstr(err, "no space left on device"));
+    expect_text(err, p, "no space left on device");
     assert_int_equal(rec_append(w, d, 1, 1, err, sizeof err), -1);
     assert_non_null(strstr(err, "failed earlier"));
     assert_int_equal(rec_close(w, "completed", err, sizeof err), 0);
 
-    hid_t f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
-    assert_true(f >= 0);
+    hid_t f = open_h5(p, H5F_ACC_RDONLY);
     get_str(f, "status", s, sizeof s);
     /* the write that failed is the unfinished chunk's, at the flush */
-    assert_true(strncmp(s, "failed: cannot ", 15) == 0);
-    assert_non_null(strstr(s, "no space left on device"));
+    expect_text(s, "failed: cannot ", "no space left on device");
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 30);
-    double *x = NULL;
-    assert_int_equal(get_ds(f, "channels/alpha", &x), 30);
-    free(x);
+    assert_int_equal(ds_len(f, "channels/alpha"), 30);
     H5Fclose(f);
     unlink(p);
 }
@@ -484,25 +508,18 @@ static void test_io_failure(void **state)
 static void test_disk_stays_full(void **state)
 {
     char p[512], err[UTIL_ERRLEN], s[256];
-    rec_writer *w = NULL;
     (void)state;
-    pth(p, sizeof p, "full2.h5");
-    assert_int_equal(rec_open(&w, p, 0, CH3, 3, 1000, err, sizeof err), 0);
-    append_block(w, 0, 10, 10);
-    assert_int_equal(rec_flush(w, err, sizeof err), 0);
-    disk_cap = 0;
+    rec_writer *w = full_after_flush(p, sizeof p, "full2.h5");
     append_block(w, 10, 5, 5);
     assert_int_equal(rec_event(w, 0.01, "gain", "1", "2", err, sizeof err), 0);
     int rc = rec_close(w, "completed", err, sizeof err);
     disk_cap = -1;
     assert_int_equal(rc, -1);
-    assert_true(strncmp(err, p, strlen(p)) == 0);
-    assert_non_null(strstr(err, "no space left on device"));
+    expect_text(err, p, "no space left on device");
 
     /* the SWMR-write mark stays set (the close could not write it): a SWMR reader */
     assert_true(H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT) < 0);
-    hid_t f = H5Fopen(p, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
-    assert_true(f >= 0);
+    hid_t f = open_h5(p, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ);
     get_str(f, "status", s, sizeof s);
     assert_string_equal(s, "running");
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 0); /* written at close */
@@ -529,8 +546,7 @@ static void test_flush(void **state)
     append_block(w, 0, 7, 7);
     assert_int_equal(rec_flush(w, err, sizeof err), 0);
     copy_file(p, snap);
-    hid_t f = H5Fopen(snap, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
-    assert_true(f >= 0);
+    hid_t f = open_h5(snap, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ);
     get_str(f, "status", s, sizeof s);
     assert_string_equal(s, "running");
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 0);
@@ -543,15 +559,13 @@ static void test_flush(void **state)
     usleep(1100 * 1000);
     append_block(w, 7, 5, 5);
     copy_file(p, snap);
-    f = H5Fopen(snap, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, H5P_DEFAULT);
-    assert_true(f >= 0);
+    f = open_h5(snap, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ);
     assert_int_equal(get_ds(f, "time", &x), 12);
     assert_true(x[11] == 11 / 100.0);
     free(x);
     H5Fclose(f);
     assert_int_equal(rec_close(w, "interrupted: SIGTERM", err, sizeof err), 0);
-    f = H5Fopen(p, H5F_ACC_RDONLY, H5P_DEFAULT);
-    assert_true(f >= 0);
+    f = open_h5(p, H5F_ACC_RDONLY);
     get_str(f, "status", s, sizeof s);
     assert_string_equal(s, "interrupted: SIGTERM");
     assert_true(get_num(f, "n_samples", H5T_INTEGER) == 12);
@@ -586,10 +600,8 @@ static int info_captured(const char *path, int csv, char *err, size_t errlen, ch
 static void test_info(void **state)
 {
     char p[512], q[512], err[UTIL_ERRLEN], *out = NULL;
-    rec_writer *w = NULL;
     (void)state;
-    pth(p, sizeof p, "info.h5");
-    assert_int_equal(rec_open(&w, p, 0, CH3, 3, 100, err, sizeof err), 0);
+    rec_writer *w = new_rec(p, sizeof p, "info.h5", 100);
     append_block(w, 0, 3, 3);
     assert_int_equal(rec_config_str(w, "plant", "a, \"quoted\" name", err, sizeof err), 0);
     assert_int_equal(rec_config_num(w, "mach", 0.8, err, sizeof err), 0);
@@ -619,14 +631,13 @@ static void test_info(void **state)
     write_text(q, "not hdf5 at all\n");
     assert_int_equal(info_captured(q, 0, err, sizeof err, &out), -1);
     free(out);
-    assert_true(strncmp(err, q, strlen(q)) == 0);
-    assert_non_null(strstr(err, "HDF5"));
+    expect_text(err, q, "HDF5");
     unlink(q);
 
     pth(q, sizeof q, "missing.h5");
     assert_int_equal(info_captured(q, 0, err, sizeof err, &out), -1);
     free(out);
-    assert_true(strncmp(err, q, strlen(q)) == 0);
+    expect_text(err, q, NULL);
 
     pth(q, sizeof q, "other.h5");
     hid_t f = H5Fcreate(q, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -635,8 +646,7 @@ static void test_info(void **state)
     assert_int_equal(rec_is_hdf5(q), 1);
     assert_int_equal(info_captured(q, 1, err, sizeof err, &out), -1);
     free(out);
-    assert_true(strncmp(err, q, strlen(q)) == 0);
-    assert_non_null(strstr(err, "not a sarec record"));
+    expect_text(err, q, "not a sarec record");
     unlink(q);
     unlink(p);
 }
