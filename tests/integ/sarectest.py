@@ -1,5 +1,6 @@
 """sarectest.py -- helpers for the integration tests: run the sarec binary, build plant
 sets with known matrices.  Imported by the t_*.py tests (Debian's /usr/bin/python3)."""
+import io
 import os
 import subprocess
 import sys
@@ -9,6 +10,10 @@ import numpy as np
 import sarecfiles
 
 SAREC = os.environ.get("SAREC", "build/bin/sarec")
+
+# sarec's Welch settings when no option is given (psd, frf), as scipy.signal's arguments:
+# 2048-sample Hann blocks, half overlapping, each block's mean removed
+WELCH_DEFAULTS = dict(window="hann", nperseg=2048, noverlap=1024, detrend="constant")
 
 
 def run(*args, check=True, **kw):
@@ -59,6 +64,26 @@ def close(a, b, rtol, atol_floor=0.0, what="values", scale=None, quiet=False):
                              f"(at flat index {i}: {a.flat[i] if a.ndim else a} vs "
                              f"{b.flat[i] if b.ndim else b})")
     return rel
+
+
+def csv_table(stdout):
+    """A table sarec printed with --csv (a header line, then rows of numbers): (the column
+    names, the rows as a 2-D array; an empty field is NaN)."""
+    lines = stdout.strip().splitlines()
+    return lines[0].split(","), np.genfromtxt(io.StringIO("\n".join(lines[1:])), delimiter=",")
+
+
+def db_deg(d, head, name):
+    """The complex values of the columns name_db and name_deg of a csv_table (d, head)."""
+    mag = 10 ** (d[:, head.index(name + "_db")] / 20)
+    return mag * np.exp(1j * np.deg2rad(d[:, head.index(name + "_deg")]))
+
+
+def channel(path, name):
+    """Channel name of the run record at path, read with h5py."""
+    import h5py
+    with h5py.File(path, "r") as f:
+        return f["channels/" + name][()]
 
 
 def open_record(path):

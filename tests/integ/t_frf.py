@@ -6,11 +6,9 @@ between 1 and 15 Hz the H1 estimate is within 1 dB and 5 deg of the plant's exac
 (The band stops at 15 Hz because the simulation holds its inputs over each 1 ms step, a
 lag of half a sample -- 2.7 deg at 15 Hz -- that the continuous response does not have.)
 Bad input exits 1 with one line naming the file; the Bode plot is a PNG / an SVG."""
-import io
 import os
 import xml.etree.ElementTree as ET
 
-import h5py
 import numpy as np
 from scipy import signal
 
@@ -25,39 +23,28 @@ def record(out, excite, seed=0, duration=20, extra=()):
            "--duration", duration, "--seed", seed, "--out", out, "--force", "--quiet", *extra)
 
 
-def table(p):
-    lines = p.stdout.strip().splitlines()
-    return lines[0].split(","), np.genfromtxt(io.StringIO("\n".join(lines[1:])), delimiter=",")
-
-
-def chan(path, name):
-    with h5py.File(path, "r") as f:
-        return f["channels/" + name][()]
-
-
-def cplx(d, head, name):
-    mag = 10 ** (d[:, head.index(name + "_db")] / 20)
-    return mag * np.exp(1j * np.deg2rad(d[:, head.index(name + "_deg")]))
+def table(*args):
+    """`sarec frf ARGS --csv` as a csv_table."""
+    return st.csv_table(st.run("frf", *args, "--csv").stdout)
 
 
 record("n1.h5", "noise:FLAP:1:1-40", 1, extra=turb)
 record("n2.h5", "noise:FLAP:1:1-40", 2, extra=turb)
 outs = ["TSTEZ", "TSLIFT", "TSMOM"]
-cases = [([], dict(window="hann", nperseg=2048, noverlap=1024, detrend="constant")),
+cases = [([], st.WELCH_DEFAULTS),
          (["--window", "hamming", "--block", "1000", "--overlap", "250", "--detrend", "linear"],
           dict(window="hamming", nperseg=1000, noverlap=250, detrend="linear"))]
 worst = 0.0
 for files in (["n1.h5"], ["n1.h5", "n2.h5"]):
     for opts, kw in cases:
-        head, d = table(st.run("frf", *files, "--input", "FLAPPOS", "--output", ",".join(outs),
-                               *opts, "--csv"))
+        head, d = table(*files, "--input", "FLAPPOS", "--output", ",".join(outs), *opts)
         want = ["freq_hz"] + [f"{o}_{c}" for o in outs
                               for c in ("h1_db", "h1_deg", "h2_db", "h2_deg", "coh")]
         assert head == want, head
         for o in outs:
             pxx = pyy = pxy = 0
             for fn in files:
-                x, y = chan(fn, "FLAPPOS"), chan(fn, o)
+                x, y = st.channel(fn, "FLAPPOS"), st.channel(fn, o)
                 f, a = signal.welch(x, fs=1000.0, **kw)
                 pxx = pxx + a / len(files)
                 pyy = pyy + signal.welch(y, fs=1000.0, **kw)[1] / len(files)
@@ -70,8 +57,8 @@ for files in (["n1.h5"], ["n1.h5", "n2.h5"]):
             assert m.sum() > 60, m.sum()
             # FFTW vs scipy's FFT and the dB/deg round trip: ~1e-11 of the largest value
             # on these lines; 1e-9 leaves margin
-            for nm, got, ref in (("H1", cplx(d, head, o + "_h1"), h1),
-                                 ("H2", cplx(d, head, o + "_h2"), h2),
+            for nm, got, ref in (("H1", st.db_deg(d, head, o + "_h1"), h1),
+                                 ("H2", st.db_deg(d, head, o + "_h2"), h2),
                                  ("coherence", d[:, head.index(o + "_coh")], coh)):
                 e = st.close(got[m], ref[m], 1e-9, 0, f"{files} {opts} {o} {nm}", quiet=True)
                 worst = max(worst, e)
@@ -80,8 +67,7 @@ print(f"H1, H2, coherence vs scipy (1 and 2 records, 2 option sets): worst rel e
 # analytic response on a log sweep without turbulence
 record("sw.h5", "logsweep:FLAP:1:0.5-25", 0, duration=120)
 outs = ["TSTEZ", "TSLEZ", "TSEAZ", "TSLIFT", "TSMOM"]
-head, d = table(st.run("frf", "sw.h5", "--input", "FLAPPOS", "--output", ",".join(outs),
-                       "--analytic", "--csv"))
+head, d = table("sw.h5", "--input", "FLAPPOS", "--output", ",".join(outs), "--analytic")
 f = d[:, 0]
 for o in outs:
     m = (d[:, head.index(o + "_coh")] > 0.95) & (f >= 1) & (f <= 15)

@@ -23,7 +23,6 @@ within 0.1 dB.
 At 75 psf (above flutter, the loop still stable): the recovered open-loop response has the
 unstable plant's sharp peak at the analytic peak (within one line, 6-8 Hz), at least 6 dB
 above the closed-loop response there."""
-import io
 import os
 
 import h5py
@@ -49,11 +48,9 @@ def record(out, q, closed):
 def table(*args):
     p = st.run("frf", *args, "--output", ",".join(outs), "--block", 8192, "--overlap", "0.75",
                "--csv")
-    lines = p.stdout.strip().splitlines()
-    head = lines[0].split(",")
-    d = np.genfromtxt(io.StringIO("\n".join(lines[1:])), delimiter=",")
+    head, d = st.csv_table(p.stdout)
     col = lambda n: d[:, head.index(n)]
-    cx = lambda n: 10 ** (col(n + "_db") / 20) * np.exp(1j * np.deg2rad(col(n + "_deg")))
+    cx = lambda n: st.db_deg(d, head, n)
     return d[:, 0], col, cx
 
 

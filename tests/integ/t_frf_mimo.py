@@ -20,10 +20,8 @@ coherence, from orthogonal Schroeder multisines on the HT and the FLAP at once
    estimate is judged up to 21-25 Hz).  The analytic response is multiplied by exp(-jw h/2), the half-sample lag of the
    simulation's input hold (see t_frf_s4t.py).
 Refused: --plot with several inputs (exit 2)."""
-import io
 import os
 
-import h5py
 import numpy as np
 from scipy import signal
 
@@ -41,25 +39,14 @@ def record(out, spec, extra=()):
 def table(files, opts):
     p = st.run("frf", *files, "--input", ",".join(ins), "--output", ",".join(outs), *opts,
                "--csv")
-    lines = p.stdout.strip().splitlines()
-    return lines[0].split(","), np.genfromtxt(io.StringIO("\n".join(lines[1:])), delimiter=",")
-
-
-def cx(d, head, name):
-    return 10 ** (d[:, head.index(name + "_db")] / 20) * np.exp(
-        1j * np.deg2rad(d[:, head.index(name + "_deg")]))
-
-
-def chan(path, name):
-    with h5py.File(path, "r") as f:
-        return f["channels/" + name][()]
+    return st.csv_table(p.stdout)
 
 
 record("ms.h5", "multisine:HT+FLAP:0.3:0.5-25")
 record("ms2.h5", "multisine:HT+FLAP:0.3:0.5-25", ["--turb", "dryden", "--seed", "3"])
 
 # 1. against numpy
-cases = [([], dict(window="hann", nperseg=2048, noverlap=1024, detrend="constant")),
+cases = [([], st.WELCH_DEFAULTS),
          (["--block", "4096", "--overlap", "0.75", "--window", "hamming", "--detrend", "linear"],
           dict(window="hamming", nperseg=4096, noverlap=3072, detrend="linear"))]
 worst = 0.0
@@ -73,8 +60,8 @@ for files in (["ms.h5"], ["ms.h5", "ms2.h5"]):
         m, p = len(ins), len(outs)
         gxx = gxy = gyy = 0
         for fn in files:
-            x = [chan(fn, i) for i in ins]
-            y = [chan(fn, o) for o in outs]
+            x = [st.channel(fn, i) for i in ins]
+            y = [st.channel(fn, o) for o in outs]
             f = signal.welch(x[0], fs=1000.0, **kw)[0]
             gxx = gxx + np.array([[signal.csd(x[a], x[b], fs=1000.0, **kw)[1] for b in range(m)]
                                   for a in range(m)]).transpose(2, 0, 1) / len(files)
@@ -90,7 +77,7 @@ for files in (["ms.h5"], ["ms.h5", "ms2.h5"]):
             for i, nm in enumerate(ins):
                 # FFTW vs scipy, a 2x2 solve per line (LAPACK, whichever kernel) and the
                 # dB/deg round trip: ~1e-14 of the largest |H|; 1e-9 leaves margin
-                got, ref = cx(d, head, f"{o}_{nm}_h1")[band], z[band, i, c]
+                got, ref = st.db_deg(d, head, f"{o}_{nm}_h1")[band], z[band, i, c]
                 e = st.close(got, ref, 1e-9, 0, f"{files} {opts} {o}/{nm} H1", quiet=True)
                 worst = max(worst, e)
             e = st.close(d[band, head.index(o + "_mcoh")], mc[band, c], 1e-9, 0,
@@ -104,13 +91,13 @@ head, d = table(["ms.h5"], ["--analytic", "--block", "8192", "--overlap", "0.75"
 f = d[:, 0]
 hold = np.exp(-1j * np.pi * f / 1000.0)
 for o in outs:
-    an = {i: cx(d, head, f"{o}_{i}_an") * hold for i in ins}
+    an = {i: st.db_deg(d, head, f"{o}_{i}_an") * hold for i in ins}
     big = np.max([np.abs(an[i]) for i in ins], axis=0)
     mc = d[:, head.index(o + "_mcoh")]
     base = (f >= 2) & (f <= 22) & (mc > 0.95)
     for i in ins:
         m = base & (np.abs(an[i]) > big / 10)
-        r = cx(d, head, f"{o}_{i}_h1")[m] / an[i][m]
+        r = st.db_deg(d, head, f"{o}_{i}_h1")[m] / an[i][m]
         ddb, ddeg = np.abs(20 * np.log10(np.abs(r))), np.abs(np.angle(r, deg=True))
         n2 = ((f >= 2) & (f <= 22)).sum()
         print(f"{o}/{i}: {m.sum()} of {n2} lines (mcoh > 0.95 on {base.sum()}): max |dB| "

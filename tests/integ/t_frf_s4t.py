@@ -20,7 +20,6 @@ matched comparison and has a larger margin.
 
 Turbulence: the same run with --turb dryden; the coherence drops (printed per band) and its
 mean over the flutter band 6-8 Hz is lower than without turbulence."""
-import io
 import os
 
 import numpy as np
@@ -39,11 +38,9 @@ def record(out, extra=()):
 def table(path):
     p = st.run("frf", path, "--input", "HTPOS", "--output", "NOBAFTZ", "--analytic",
                "--block", 8192, "--overlap", "0.75", "--csv")
-    lines = p.stdout.strip().splitlines()
-    head = lines[0].split(",")
-    d = np.genfromtxt(io.StringIO("\n".join(lines[1:])), delimiter=",")
+    head, d = st.csv_table(p.stdout)
     col = lambda n: d[:, head.index("NOBAFTZ_" + n)]
-    cx = lambda n: 10 ** (col(n + "_db") / 20) * np.exp(1j * np.deg2rad(col(n + "_deg")))
+    cx = lambda n: st.db_deg(d, head, "NOBAFTZ_" + n)
     return d[:, 0], cx("h1"), cx("an"), col("coh")
 
 

@@ -48,7 +48,7 @@ fs = chan("a.h5", "TSTEZ")[1]
 assert np.max(np.abs(xa["TSTEZ"] - xb["TSTEZ"])) > 0, "seeds should differ"
 
 cases = [  # (cli options, scipy kwargs)
-    ([], dict(window="hann", nperseg=2048, noverlap=1024, detrend="constant")),
+    ([], st.WELCH_DEFAULTS),
     (["--window", "hamming", "--block", "1024", "--overlap", "0.75", "--detrend", "linear"],
      dict(window="hamming", nperseg=1024, noverlap=768, detrend="linear")),
     (["--window", "blackman", "--block", "1000", "--overlap", "100", "--detrend", "none"],

@@ -62,7 +62,7 @@ for i in range(1, 6):
     assert np.max(np.abs(data[i][0] - data[0][0])) > 0
 print("seeds:", " ".join(seeds))
 
-kw = dict(fs=1000.0, window="hann", nperseg=2048, noverlap=1024, detrend="constant")
+kw = dict(fs=1000.0, **st.WELCH_DEFAULTS)
 head, d6 = table(*short)
 assert head == ["freq_hz", "NOBAFTZ_mean", "NOBAFTZ_std"], head
 ref = np.array([signal.welch(x, **kw)[1] for x, _, _ in data])
