@@ -7,6 +7,10 @@
  * fraction, ...); whole-model rules (grids increasing, the elastic axis inside the
  * chord, the sections covering the span, required keywords) are checked at the end.
  * Every message is one line "FILE:LINE: field 'X': problem".
+ *
+ * The keywords are a table (KEYS): each names its handler and what the reader does for
+ * it first (the list it adds to, the numbers that follow it, the field it fills), so a
+ * handler holds only what is particular to its keyword.
  */
 #include "pg.h"
 
@@ -19,6 +23,7 @@
 enum { PG_MAX_TOK = 64, PG_MAX_DEPTH = 4 };
 #define PG_PSF 47.880259 /* Pa per psf */
 
+/* The reader: where it is (file, line, include depth) and what check() completes. */
 typedef struct rd {
     pg_desc *d;
     const char *file;
@@ -26,7 +31,7 @@ typedef struct rd {
     char *err;
     size_t errlen;
     int has_fluid, speed_grid, depth;
-    double sp_from, sp_to, sp_step;
+    double sp_from, sp_to, sp_step;           /* speed_range, m/s */
     int sp_line;
 } rd;
 
@@ -82,6 +87,21 @@ static int nums(rd *r, char **tok, int ntok, const char *spec, double *v)
         return fail(r, r->line, tok[i], "unexpected extra value");
     return 0;
 }
+/* The number of fields in a spec "name:rule name:rule ...". */
+static int nfields(const char *spec)
+{
+    int n = 1;
+    for (const char *s = spec; *s; s++)
+        n += *s == ' ';
+    return n;
+}
+
+/* The spec's fields from tok[from], ignoring the words that follow them. */
+static int lead(rd *r, char **tok, int ntok, int from, const char *spec, double *v)
+{
+    int n = nfields(spec);
+    return nums(r, tok + from, ntok - from < n ? ntok - from : n, spec, v);
+}
 
 /* Copy tokens tok[0..n-1] joined by spaces into dst. */
 static void rest(char *dst, size_t len, char **tok, int n)
@@ -93,6 +113,7 @@ static void rest(char *dst, size_t len, char **tok, int n)
     }
 }
 
+/* Copy the word tok[i] into dst (len bytes with its NUL). */
 static int word(rd *r, char *dst, size_t len, char **tok, int ntok, int i, const char *field)
 {
     if (i >= ntok)
@@ -103,6 +124,34 @@ static int word(rd *r, char *dst, size_t len, char **tok, int ntok, int i, const
     return 0;
 }
 
+/* The index of word w (NULL: none) in the NULL-terminated list, or -1. */
+static int pick(const char *w, const char *const *list)
+{
+    for (int i = 0; w && list[i]; i++)
+        if (!strcmp(w, list[i]))
+            return i;
+    return -1;
+}
+
+/* Fail unless lo < hi: "grid not increasing (HI hi <= LO lo)". */
+static int rising(rd *r, const char *field, const char *lo_name, double lo,
+                  const char *hi_name, double hi)
+{
+    if (hi <= lo)
+        return fail(r, r->line, field, "grid not increasing (%s %g <= %s %g)", hi_name, hi,
+                    lo_name, lo);
+    return 0;
+}
+
+/* Fail unless v follows prev on a grid: "grid not increasing (AXIS v after prev)". */
+static int after(rd *r, const char *field, const char *axis, double v, double prev)
+{
+    if (v <= prev)
+        return fail(r, r->line, field, "grid not increasing (%s%s%g after %g)", axis,
+                    *axis ? " " : "", v, prev);
+    return 0;
+}
+
 /* A grid list: strictly increasing values by rule into a[]; *n their count. */
 static int grid(rd *r, char **tok, int ntok, const char *field, char rule, double *a, int *n)
 {
@@ -110,12 +159,9 @@ static int grid(rd *r, char **tok, int ntok, const char *field, char rule, doubl
         return fail(r, r->line, field, "empty grid");
     if (ntok > PG_MAX_GRID)
         return fail(r, r->line, field, "more than %d values", PG_MAX_GRID);
-    for (int i = 0; i < ntok; i++) {
-        if (num(r, tok[i], field, rule, &a[i]))
+    for (int i = 0; i < ntok; i++)
+        if (num(r, tok[i], field, rule, &a[i]) || (i && after(r, field, "", a[i], a[i - 1])))
             return -1;
-        if (i && a[i] <= a[i - 1])
-            return fail(r, r->line, field, "grid not increasing (%g after %g)", a[i], a[i - 1]);
-    }
     *n = ntok;
     return 0;
 }
@@ -132,23 +178,6 @@ static int range_count(rd *r, int line, const char *field, double from, double t
     return 0;
 }
 
-/* Fill a range from..to by step. */
-static int range(rd *r, char **tok, int ntok, const char *field, double *a, int *n)
-{
-    double v[3];
-    int k = 0;
-    if (nums(r, tok, ntok, "from:n to:p step:p", v))
-        return -1;
-    if (v[1] <= v[0])
-        return fail(r, r->line, field, "grid not increasing (to %g <= from %g)", v[1], v[0]);
-    if (range_count(r, r->line, field, v[0], v[1], v[2], &k))
-        return -1;
-    for (int i = 0; i < k; i++)
-        a[i] = v[0] + i * v[2];
-    *n = k;
-    return 0;
-}
-
 static int room(rd *r, int n, int max, const char *what)
 {
     if (n >= max)
@@ -158,402 +187,584 @@ static int room(rd *r, int n, int max, const char *what)
 
 static int read_file(rd *r, const char *path);
 
-/* One line, already split into tokens; tok[0] is the keyword. */
-static int line(rd *r, char **t, int n)
+/* ------------------------------------------------------------ the keywords */
+
+struct keyword;
+
+/* A line being read: the words after its keyword and what the reader parsed first. */
+typedef struct args {
+    const struct keyword *k;
+    char **a;           /* the words after the keyword */
+    int na;
+    int i;              /* list keywords: the index of the new entry (the count before it) */
+    double v[16];       /* the values of k->spec, when it has one */
+} args;
+
+/* A keyword of the format.  line() finds it, checks a list's room, parses its spec into
+ * v (the numbers that follow the keyword), calls fn and then counts the new list entry. */
+typedef struct keyword {
+    const char *key;
+    int (*fn)(rd *r, const args *l);
+    const char *spec;   /* "name:rule ..." (rules as num()), or NULL: fn reads the words */
+    size_t at, size;    /* the pg_desc field fn fills (offset, bytes), if fn is generic */
+    size_t count;       /* lists: offset of the int count in pg_desc */
+    int cap;            /* lists: how many entries it holds (0: not a list) */
+    size_t line_at;     /* grids: offset of the int that keeps the line number (0: none) */
+    char rule;          /* grids: the rule of every value */
+    int most;           /* integers: the largest allowed (0: no limit beyond the rule) */
+    double below;       /* values must be below this (0: no limit beyond the rule) */
+} keyword;
+
+/* The pg_desc field at byte offset off. */
+static void *at(rd *r, size_t off)
+{
+    return (char *)r->d + off;
+}
+
+/* Fail unless every value is below k->below (when set). */
+static int below(rd *r, const keyword *k, const double *v, int n)
+{
+    for (int i = 0; k->below && i < n; i++)
+        if (v[i] >= k->below)
+            return fail(r, r->line, k->key, "must be below %g (%g)", k->below, v[i]);
+    return 0;
+}
+
+/* include FILE: read FILE (relative to this one) in place of the line. */
+static int h_include(rd *r, const args *l)
+{
+    char p[PG_PATH];
+    if (l->na != 1)
+        return fail(r, r->line, "include", "expected one file name");
+    const char *slash = strrchr(r->file, '/');
+    if (l->a[0][0] == '/' || !slash)
+        snprintf(p, sizeof p, "%s", l->a[0]);
+    else
+        snprintf(p, sizeof p, "%.*s/%s", (int)(slash - r->file), r->file, l->a[0]);
+    if (r->depth >= PG_MAX_DEPTH)
+        return fail(r, r->line, "include", "nested too deeply");
+    const char *file = r->file;
+    int here = r->line;
+    r->depth++;
+    int rc = read_file(r, p);
+    r->depth--, r->file = file, r->line = here;
+    return rc;
+}
+
+/* The rest of the line as text (name, poc). */
+static int h_text(rd *r, const args *l)
+{
+    rest(at(r, l->k->at), l->k->size, l->a, l->na);
+    return 0;
+}
+
+/* One word (configuration, standard). */
+static int h_word(rd *r, const args *l)
+{
+    return word(r, at(r, l->k->at), l->k->size, l->a, l->na, 0, l->k->key);
+}
+
+/* notes TEXT: one more line of the notes. */
+static int h_notes(rd *r, const args *l)
 {
     pg_desc *d = r->d;
-    const char *k = t[0];
-    char **a = t + 1;
-    int na = n - 1;
-    double v[16];
+    size_t n = strlen(d->notes);
+    char buf[PG_TEXT];
+    rest(buf, sizeof buf, l->a, l->na);
+    snprintf(d->notes + n, sizeof d->notes - n, "%s%s", n ? "\n" : "", buf);
+    return 0;
+}
 
-    if (!strcmp(k, "include")) {
-        char p[PG_PATH];
-        if (na != 1)
-            return fail(r, r->line, "include", "expected one file name");
-        const char *slash = strrchr(r->file, '/');
-        if (a[0][0] == '/' || !slash)
-            snprintf(p, sizeof p, "%s", a[0]);
-        else
-            snprintf(p, sizeof p, "%.*s/%s", (int)(slash - r->file), r->file, a[0]);
-        if (r->depth >= PG_MAX_DEPTH)
-            return fail(r, r->line, "include", "nested too deeply");
-        rd sub = *r;
-        sub.depth++;
-        if (read_file(&sub, p))
-            return -1;
-        r->has_fluid = sub.has_fluid, r->speed_grid = sub.speed_grid;
-        r->sp_from = sub.sp_from, r->sp_to = sub.sp_to, r->sp_step = sub.sp_step;
-        r->sp_line = sub.sp_line;
-        return 0;
-    }
-    if (!strcmp(k, "name")) { rest(d->name, sizeof d->name, a, na); return 0; }
-    if (!strcmp(k, "poc")) { rest(d->poc, sizeof d->poc, a, na); return 0; }
-    if (!strcmp(k, "configuration"))
-        return word(r, d->configuration, sizeof d->configuration, a, na, 0, "configuration");
-    if (!strcmp(k, "standard"))
-        return word(r, d->standard, sizeof d->standard, a, na, 0, "standard");
-    if (!strcmp(k, "notes")) {
-        size_t l = strlen(d->notes);
-        char buf[PG_TEXT];
-        rest(buf, sizeof buf, a, na);
-        snprintf(d->notes + l, sizeof d->notes - l, "%s%s", l ? "\n" : "", buf);
-        return 0;
-    }
-    if (!strcmp(k, "fluid")) {
-        if (na >= 1 && !strcmp(a[0], "tunnel")) {
-            d->fixed_density = 0;
-            r->has_fluid = 1;
-            return nums(r, a + 1, na - 1, "a_sound:p", &d->a_sound);
-        }
-        if (na >= 1 && !strcmp(a[0], "fixed")) {
-            d->fixed_density = 1;
-            r->has_fluid = 1;
-            return nums(r, a + 1, na - 1, "rho:p", &d->rho);
-        }
+/* fluid tunnel A_SOUND (m/s) | fluid fixed RHO (kg/m^3). */
+static int h_fluid(rd *r, const args *l)
+{
+    static const char *const kind[] = {"tunnel", "fixed", NULL};
+    pg_desc *d = r->d;
+    int fixed = pick(l->na ? l->a[0] : NULL, kind);
+    if (fixed < 0)
         return fail(r, r->line, "fluid", "expected 'tunnel A_SOUND' or 'fixed RHO'");
-    }
-    if (!strcmp(k, "mach")) {
-        d->mach_line = r->line;
-        if (grid(r, a, na, "mach", 'p', d->mach, &d->n_mach))
-            return -1;
-        for (int i = 0; i < d->n_mach; i++)
-            if (d->mach[i] >= 5)
-                return fail(r, r->line, "mach", "must be below 5 (%g)", d->mach[i]);
+    d->fixed_density = fixed, r->has_fluid = 1;
+    return nums(r, l->a + 1, l->na - 1, fixed ? "rho:p" : "a_sound:p",
+                fixed ? &d->rho : &d->a_sound);
+}
+
+/* A grid of values by k->rule, each below k->below (mach, q_psf). */
+static int h_grid(rd *r, const args *l)
+{
+    const keyword *k = l->k;
+    int *n = at(r, k->count);
+    *(int *)at(r, k->line_at) = r->line;
+    if (grid(r, l->a, l->na, k->key, k->rule, at(r, k->at), n))
+        return -1;
+    return below(r, k, at(r, k->at), *n);
+}
+
+/* q_range FROM TO STEP (psf): the grid from..to by step. */
+static int h_range(rd *r, const args *l)
+{
+    const keyword *k = l->k;
+    const double *v = l->v;
+    double *a = at(r, k->at);
+    int n = 0;
+    *(int *)at(r, k->line_at) = r->line;
+    if (rising(r, k->key, "from", v[0], "to", v[1]) ||
+        range_count(r, r->line, k->key, v[0], v[1], v[2], &n))
+        return -1;
+    for (int i = 0; i < n; i++)
+        a[i] = v[0] + i * v[2];
+    *(int *)at(r, k->count) = n;
+    return 0;
+}
+
+/* speed_range FROM TO STEP (m/s): the q grid, made by check() once the density is known. */
+static int h_speed(rd *r, const args *l)
+{
+    const double *v = l->v;
+    if (rising(r, "speed_range", "from", v[0], "to", v[1]))
+        return -1;
+    r->speed_grid = 1, r->sp_from = v[0], r->sp_to = v[1], r->sp_step = v[2];
+    r->sp_line = r->d->q_line = r->line;
+    return 0;
+}
+
+/* One integer, at most k->most (modes, wing_strips). */
+static int h_int(rd *r, const args *l)
+{
+    if (l->k->most && l->v[0] > l->k->most)
+        return fail(r, r->line, l->k->key, "more than %d", l->k->most);
+    *(int *)at(r, l->k->at) = (int)l->v[0];
+    return 0;
+}
+
+/* One number, below k->below (zeta, mn_cap, bref, wing_cla, the nacelle factors). */
+static int h_real(rd *r, const args *l)
+{
+    if (below(r, l->k, l->v, 1))
+        return -1;
+    *(double *)at(r, l->k->at) = l->v[0];
+    return 0;
+}
+
+/* compress on|off: the Prandtl-Glauert factor on the lift slope. */
+static int h_compress(rd *r, const args *l)
+{
+    static const char *const onoff[] = {"off", "on", NULL};
+    int on = l->na == 1 ? pick(l->a[0], onoff) : -1;
+    if (on < 0)
+        return fail(r, r->line, "compress", "expected on or off");
+    r->d->compress = on;
+    return 0;
+}
+
+/* transonic MACH WIDTH GAIN: the lift-slope bump. */
+static int h_transonic(rd *r, const args *l)
+{
+    r->d->tr_mach = l->v[0], r->d->tr_width = l->v[1], r->d->tr_gain = l->v[2];
+    return 0;
+}
+
+/* supersonic START FULL (Mach): the blend to supersonic flow. */
+static int h_supersonic(rd *r, const args *l)
+{
+    if (l->v[1] <= l->v[0] || l->v[0] < 1)
+        return fail(r, r->line, "sup_full", "need 1 <= sup_start < sup_full");
+    r->d->sup_start = l->v[0], r->d->sup_full = l->v[1];
+    return 0;
+}
+
+/* A new beam segment over v[0]..v[1] (named lo, hi) in list; NULL if they do not rise. */
+static pg_beamseg *segment(rd *r, const args *l, pg_beamseg *list, const char *lo,
+                           const char *hi)
+{
+    pg_beamseg *s = &list[l->i];
+    if (rising(r, hi, lo, l->v[0], hi, l->v[1]))
+        return NULL;
+    s->from = l->v[0], s->to = l->v[1], s->line = r->line;
+    return s;
+}
+
+/* fuselage FROM TO NEL EI M: a beam segment (x in m, N m^2, kg/m). */
+static int h_fuselage(rd *r, const args *l)
+{
+    pg_beamseg *s = segment(r, l, r->d->fus, "from", "to");
+    if (!s)
+        return -1;
+    s->nel = (int)l->v[2], s->EI = l->v[3], s->m = l->v[4];
+    return 0;
+}
+
+/* mount|attach X K: a vertical spring (m, N/m) into the list at k->at. */
+static int h_spring(rd *r, const args *l)
+{
+    pg_spring *s = (pg_spring *)at(r, l->k->at) + l->i;
+    s->x = l->v[0], s->k = l->v[1], s->line = r->line;
+    return 0;
+}
+
+/* mass X MASS IY: a fuselage point mass (m, kg, kg m^2). */
+static int h_mass(rd *r, const args *l)
+{
+    pg_mass *m = &r->d->mass[l->i];
+    m->x = l->v[0], m->m = l->v[1], m->Iy = l->v[2], m->line = r->line;
+    return 0;
+}
+
+/* Fail unless span station y (m) follows the last of the list ys (a new entry l->i). */
+static int next_y(rd *r, const args *l, const double *ys, double y)
+{
+    return l->i && after(r, l->k->key, "y", y, ys[l->i - 1]);
+}
+
+/* ea X Y NEL: an elastic-axis vertex (m), NEL elements inboard of the next. */
+static int h_ea(rd *r, const args *l)
+{
+    pg_desc *d = r->d;
+    if (next_y(r, l, d->ea_y, l->v[1]))
+        return -1;
+    d->ea_x[l->i] = l->v[0], d->ea_y[l->i] = l->v[1], d->ea_nel[l->i] = (int)l->v[2];
+    d->ea_line[l->i] = r->line;
+    return 0;
+}
+
+/* wing_section Y0 Y1 EI GJ M XCG IA: uniform wing properties over y0..y1 (m; N m^2;
+ * kg/m; CG aft of the elastic axis, m; kg m about the axis). */
+static int h_wing_section(rd *r, const args *l)
+{
+    pg_beamseg *s = segment(r, l, r->d->wsec, "y0", "y1");
+    if (!s)
+        return -1;
+    s->EI = l->v[2], s->GJ = l->v[3], s->m = l->v[4], s->xcg = l->v[5], s->Ia = l->v[6];
+    if (s->Ia < s->m * s->xcg * s->xcg)
+        return fail(r, r->line, "Ia", "less than m xcg^2 (negative inertia about the CG)");
+    return 0;
+}
+
+/* planform Y LE TE: a planform station: span, leading and trailing edge x (m). */
+static int h_planform(rd *r, const args *l)
+{
+    pg_desc *d = r->d;
+    if (next_y(r, l, d->pf_y, l->v[0]))
+        return -1;
+    if (l->v[2] <= l->v[1])
+        return fail(r, r->line, "te", "trailing edge not aft of the leading edge");
+    d->pf_y[l->i] = l->v[0], d->pf_le[l->i] = l->v[1], d->pf_te[l->i] = l->v[2];
+    d->pf_line[l->i] = r->line;
+    return 0;
+}
+
+/* root clamp | root free ROLL (N m/rad). */
+static int h_root(rd *r, const args *l)
+{
+    pg_desc *d = r->d;
+    double v;
+    d->root_line = r->line;
+    if (l->na == 1 && !strcmp(l->a[0], "clamp")) {
+        d->root_clamp = 1;
         return 0;
     }
-    if (!strcmp(k, "q_psf")) {
-        d->q_line = r->line;
-        return grid(r, a, na, "q_psf", 'n', d->q_psf, &d->n_q);
-    }
-    if (!strcmp(k, "q_range")) {
-        d->q_line = r->line;
-        return range(r, a, na, "q_range", d->q_psf, &d->n_q);
-    }
-    if (!strcmp(k, "speed_range")) {
-        if (nums(r, a, na, "from:p to:p step:p", v))
+    if (l->na >= 1 && !strcmp(l->a[0], "free")) {
+        d->root_clamp = 0;
+        if (nums(r, l->a + 1, l->na - 1, "root_roll:p", &v))
             return -1;
-        if (v[1] <= v[0])
-            return fail(r, r->line, "speed_range", "grid not increasing (to %g <= from %g)",
-                        v[1], v[0]);
-        r->speed_grid = 1, r->sp_from = v[0], r->sp_to = v[1], r->sp_step = v[2];
-        r->sp_line = d->q_line = r->line;
+        d->root_roll = v;
         return 0;
     }
-    if (!strcmp(k, "modes")) {
-        if (nums(r, a, na, "modes:i", v))
-            return -1;
-        if (v[0] > PG_MAX_MODES)
-            return fail(r, r->line, "modes", "more than %d", PG_MAX_MODES);
-        d->n_modes = (int)v[0];
-        return 0;
+    return fail(r, r->line, "root", "expected 'clamp' or 'free ROLL_STIFFNESS'");
+}
+
+/* nacelle NAME Y XA X Z MASS IY KZ KT KY: a nacelle on a pylon (pg_nacelle). */
+static int h_nacelle(rd *r, const args *l)
+{
+    pg_nacelle *c = &r->d->nac[l->i];
+    double v[9];
+    if (word(r, c->name, sizeof c->name, l->a, l->na, 0, "nacelle") ||
+        nums(r, l->a + 1, l->na - 1, "y:n xa:a x:a z:a mass:p Iy:p kz:p kt:p ky:p", v))
+        return -1;
+    c->y = v[0], c->xa = v[1], c->x = v[2], c->z = v[3], c->mass = v[4], c->Iy = v[5];
+    c->kz = v[6], c->kt = v[7], c->ky = v[8], c->line = r->line;
+    return 0;
+}
+
+/* surface NAME allmoving ...: shaft, span, chords, inertia, lift slope, strips. */
+static int surf_allmoving(rd *r, pg_surface *s, char **a, int na)
+{
+    double v[12];
+    if (nums(r, a, na,
+             "hinge:n y0:n y1:p le0:a le1:a c0:p c1:p mass:n xcg:a Ih:n cla:p strips:i", v))
+        return -1;
+    s->kind = PG_SURF_ALLMOVING;
+    s->hinge = v[0], s->y0 = v[1], s->y1 = v[2], s->le0 = v[3], s->le1 = v[4];
+    s->c0 = v[5], s->c1 = v[6], s->mass = v[7], s->xcg = v[8], s->Ih = v[9];
+    s->cla = v[10], s->strips = (int)v[11];
+    return 0;
+}
+
+/* surface NAME flap ...: span, hinge chord fraction, inertia. */
+static int surf_flap(rd *r, pg_surface *s, char **a, int na)
+{
+    double v[6];
+    if (nums(r, a, na, "y0:n y1:p hfrac:o mass:n xcg:a Ih:n", v))
+        return -1;
+    s->kind = PG_SURF_FLAP;
+    s->y0 = v[0], s->y1 = v[1], s->hfrac = v[2], s->mass = v[3], s->xcg = v[4];
+    s->Ih = v[5];
+    return 0;
+}
+
+/* surface NAME allmoving|flap ...: a control surface; the actuator has default poles. */
+static int h_surface(rd *r, const args *l)
+{
+    pg_surface *s = &r->d->surf[l->i];
+    const char *kind = l->na >= 2 ? l->a[1] : "";
+    int rc;
+    if (word(r, s->name, sizeof s->name, l->a, l->na, 0, "surface"))
+        return -1;
+    if (!strcmp(kind, "allmoving"))
+        rc = surf_allmoving(r, s, l->a + 2, l->na - 2);
+    else if (!strcmp(kind, "flap"))
+        rc = surf_flap(r, s, l->a + 2, l->na - 2);
+    else
+        return fail(r, r->line, "surface", "expected NAME allmoving ... or NAME flap ...");
+    if (rc || rising(r, "y1", "y0", s->y0, "y1", s->y1))
+        return -1;
+    if (s->Ih < s->mass * s->xcg * s->xcg)
+        return fail(r, r->line, "Ih", "less than mass xcg^2");
+    s->act_p1 = 200, s->act_w2 = 250, s->act_z2 = 0.6;
+    s->line = r->line;
+    return 0;
+}
+
+/* actuator SURFACE P1 W2 Z2: the internal actuator's poles (rad/s, rad/s, -). */
+static int h_actuator(rd *r, const args *l)
+{
+    pg_desc *d = r->d;
+    double v[3];
+    int i = 0;
+    while (i < d->n_surf && !(l->na && !strcmp(d->surf[i].name, l->a[0])))
+        i++;
+    if (i == d->n_surf)
+        return fail(r, r->line, "actuator", "no surface named '%s' before this line",
+                    l->na ? l->a[0] : "");
+    if (nums(r, l->a + 1, l->na - 1, "p1:p w2:p z2:p", v))
+        return -1;
+    d->surf[i].act_p1 = v[0], d->surf[i].act_w2 = v[1], d->surf[i].act_z2 = v[2];
+    return 0;
+}
+
+/* actuators internal UNIT SIGN: CMD inputs through the internal actuators. */
+static int h_actuators(rd *r, const args *l)
+{
+    static const char *const unit[] = {"deg", "rad", NULL}, *const sign[] = {"ted", "teu", NULL};
+    pg_desc *d = r->d;
+    if (l->na != 3 || strcmp(l->a[0], "internal"))
+        return fail(r, r->line, "actuators", "expected 'internal UNIT SIGN'");
+    d->act_internal = 1;
+    if (word(r, d->cmd_unit, sizeof d->cmd_unit, l->a, l->na, 1, "unit") ||
+        word(r, d->cmd_sign, sizeof d->cmd_sign, l->a, l->na, 2, "sign"))
+        return -1;
+    if (pick(d->cmd_unit, unit) < 0)
+        return fail(r, r->line, "unit", "expected deg or rad");
+    if (pick(d->cmd_sign, sign) < 0)
+        return fail(r, r->line, "sign", "expected ted or teu");
+    return 0;
+}
+
+/* turbulence dryden SIGMA SCALE (m/s, m): NOISE input through a Dryden filter. */
+static int h_turbulence(rd *r, const args *l)
+{
+    pg_desc *d = r->d;
+    double v[2];
+    if (l->na < 1 || strcmp(l->a[0], "dryden"))
+        return fail(r, r->line, "turbulence", "expected 'dryden SIGMA SCALE'");
+    if (nums(r, l->a + 1, l->na - 1, "sigma:p scale:p", v))
+        return -1;
+    d->turb_internal = 1, d->turb_sigma = v[0], d->turb_scale = v[1];
+    return 0;
+}
+
+/* zone NAME X: a gust zone from station x (m) aft. */
+static int h_zone(rd *r, const args *l)
+{
+    pg_desc *d = r->d;
+    pg_zone *z = &d->zone[l->i];
+    double x;
+    if (word(r, z->name, sizeof z->name, l->a, l->na, 0, "zone") ||
+        nums(r, l->a + 1, l->na - 1, "x:a", &x))
+        return -1;
+    if (l->i && after(r, "zone", "x", x, d->zone[l->i - 1].x))
+        return -1;
+    z->x = x, z->line = r->line;
+    return 0;
+}
+
+/* The body of an accelerometer: where its numbers start, how many words precede its sign. */
+static const struct {
+    const char *name;
+    int body, from, used;
+    const char *spec;
+} BODY[] = {
+    {"wing", PG_BODY_WING, 2, 4, "y:n chord:f"},
+    {"fuselage", PG_BODY_FUSELAGE, 2, 3, "x:a"},
+    {"nacelle", PG_BODY_NACELLE, 3, 5, "dx:a"},
+};
+
+/* accel NAME nacelle NAC DX z|y: the nacelle and direction of a nacelle accelerometer. */
+static int accel_nacelle(rd *r, pg_accel *c, char **a, int na)
+{
+    pg_desc *d = r->d;
+    int i = 0;
+    while (i < d->n_nac && !(na > 2 && !strcmp(d->nac[i].name, a[2])))
+        i++;
+    if (i == d->n_nac)
+        return fail(r, r->line, "nacelle", "no nacelle named '%s' before this line",
+                    na > 2 ? a[2] : "");
+    c->nacelle = i;
+    return 0;
+}
+
+/* accel NAME wing Y CHORD | fuselage X | nacelle NAC DX z|y, SIGN DESC...: an accelerometer
+ * (vertical unless y on a nacelle). */
+static int h_accel(rd *r, const args *l)
+{
+    pg_accel *c = &r->d->acc[l->i];
+    char **a = l->a;
+    int na = l->na, b = 0;
+    double v[2] = {0, 0};
+    c->line = r->line, c->dir = 2;
+    if (na < 2)
+        return fail(r, r->line, "body", "missing");
+    if (word(r, c->name, sizeof c->name, a, na, 0, "accel"))
+        return -1;
+    while (b < 3 && strcmp(a[1], BODY[b].name))
+        b++;
+    if (b == 3)
+        return fail(r, r->line, "body", "expected wing, fuselage or nacelle");
+    c->body = BODY[b].body;
+    if ((c->body == PG_BODY_NACELLE && accel_nacelle(r, c, a, na)) ||
+        lead(r, a, na, BODY[b].from, BODY[b].spec, v))
+        return -1;
+    c->a = v[0], c->b = v[1];
+    if (c->body == PG_BODY_NACELLE) {
+        if (na < 5 || (strcmp(a[4], "z") && strcmp(a[4], "y")))
+            return fail(r, r->line, "dir", "expected z or y");
+        c->dir = a[4][0] == 'z' ? 2 : 1;
     }
-    if (!strcmp(k, "zeta")) {
-        if (nums(r, a, na, "zeta:n", v))
-            return -1;
-        if (v[0] >= 1)
-            return fail(r, r->line, "zeta", "must be below 1 (%g)", v[0]);
-        d->zeta = v[0];
-        return 0;
-    }
-    if (!strcmp(k, "compress")) {
-        if (na != 1 || (strcmp(a[0], "on") && strcmp(a[0], "off")))
-            return fail(r, r->line, "compress", "expected on or off");
-        d->compress = !strcmp(a[0], "on");
-        return 0;
-    }
-    if (!strcmp(k, "transonic")) {
-        if (nums(r, a, na, "tr_mach:p tr_width:p tr_gain:n", v))
-            return -1;
-        d->tr_mach = v[0], d->tr_width = v[1], d->tr_gain = v[2];
-        return 0;
-    }
-    if (!strcmp(k, "supersonic")) {
-        if (nums(r, a, na, "sup_start:p sup_full:p", v))
-            return -1;
-        if (v[1] <= v[0] || v[0] < 1)
-            return fail(r, r->line, "sup_full", "need 1 <= sup_start < sup_full");
-        d->sup_start = v[0], d->sup_full = v[1];
-        return 0;
-    }
-    if (!strcmp(k, "mn_cap")) {
-        if (nums(r, a, na, "mn_cap:o", v))
-            return -1;
-        d->mn_cap = v[0];
-        return 0;
-    }
-    if (!strcmp(k, "bref")) {
-        if (nums(r, a, na, "bref:p", v))
-            return -1;
-        d->bref = v[0];
-        return 0;
-    }
-    if (!strcmp(k, "wing_strips")) {
-        if (nums(r, a, na, "wing_strips:i", v))
-            return -1;
-        d->wing_strips = (int)v[0];
-        return 0;
-    }
-    if (!strcmp(k, "wing_cla")) {
-        if (nums(r, a, na, "wing_cla:p", v))
-            return -1;
-        d->wing_cla = v[0];
-        return 0;
-    }
-    if (!strcmp(k, "fuselage")) {
-        if (room(r, d->n_fus, PG_MAX_SEG, "fuselage") ||
-            nums(r, a, na, "from:n to:p nel:i EI:p m:p", v))
-            return -1;
-        if (v[1] <= v[0])
-            return fail(r, r->line, "to", "grid not increasing (to %g <= from %g)", v[1], v[0]);
-        pg_beamseg *s = &d->fus[d->n_fus++];
-        memset(s, 0, sizeof *s);
-        s->from = v[0], s->to = v[1], s->nel = (int)v[2], s->EI = v[3], s->m = v[4];
-        s->line = r->line;
-        return 0;
-    }
-    if (!strcmp(k, "mount") || !strcmp(k, "attach")) {
-        int isat = k[0] == 'a';
-        if (room(r, isat ? d->n_att : d->n_mount, PG_MAX_ITEM, k) || nums(r, a, na, "x:n k:p", v))
-            return -1;
-        pg_spring *s = isat ? &d->att[d->n_att++] : &d->mount[d->n_mount++];
-        s->x = v[0], s->k = v[1], s->line = r->line;
-        return 0;
-    }
-    if (!strcmp(k, "mass")) {
-        if (room(r, d->n_mass, PG_MAX_ITEM, "mass") || nums(r, a, na, "x:n mass:p Iy:n", v))
-            return -1;
-        pg_mass *m = &d->mass[d->n_mass++];
-        m->x = v[0], m->m = v[1], m->Iy = v[2], m->line = r->line;
-        return 0;
-    }
-    if (!strcmp(k, "ea")) {
-        if (room(r, d->n_ea, PG_MAX_SEG, "ea") || nums(r, a, na, "x:a y:n nel:i", v))
-            return -1;
-        if (d->n_ea && v[1] <= d->ea_y[d->n_ea - 1])
-            return fail(r, r->line, "ea", "grid not increasing (y %g after %g)", v[1],
-                        d->ea_y[d->n_ea - 1]);
-        d->ea_x[d->n_ea] = v[0], d->ea_y[d->n_ea] = v[1], d->ea_nel[d->n_ea] = (int)v[2];
-        d->ea_line[d->n_ea++] = r->line;
-        return 0;
-    }
-    if (!strcmp(k, "wing_section")) {
-        if (room(r, d->n_wsec, PG_MAX_SEG, "wing_section") ||
-            nums(r, a, na, "y0:n y1:p EI:p GJ:p m:p xcg:a Ia:p", v))
-            return -1;
-        if (v[1] <= v[0])
-            return fail(r, r->line, "y1", "grid not increasing (y1 %g <= y0 %g)", v[1], v[0]);
-        pg_beamseg *s = &d->wsec[d->n_wsec++];
-        memset(s, 0, sizeof *s);
-        s->from = v[0], s->to = v[1], s->EI = v[2], s->GJ = v[3], s->m = v[4];
-        s->xcg = v[5], s->Ia = v[6], s->line = r->line;
-        if (s->Ia < s->m * s->xcg * s->xcg)
-            return fail(r, r->line, "Ia", "less than m xcg^2 (negative inertia about the CG)");
-        return 0;
-    }
-    if (!strcmp(k, "planform")) {
-        if (room(r, d->n_pf, PG_MAX_SEG, "planform") || nums(r, a, na, "y:n le:a te:a", v))
-            return -1;
-        if (d->n_pf && v[0] <= d->pf_y[d->n_pf - 1])
-            return fail(r, r->line, "planform", "grid not increasing (y %g after %g)", v[0],
-                        d->pf_y[d->n_pf - 1]);
-        if (v[2] <= v[1])
-            return fail(r, r->line, "te", "trailing edge not aft of the leading edge");
-        d->pf_y[d->n_pf] = v[0], d->pf_le[d->n_pf] = v[1], d->pf_te[d->n_pf] = v[2];
-        d->pf_line[d->n_pf++] = r->line;
-        return 0;
-    }
-    if (!strcmp(k, "root")) {
-        d->root_line = r->line;
-        if (na == 1 && !strcmp(a[0], "clamp")) {
-            d->root_clamp = 1;
-            return 0;
-        }
-        if (na >= 1 && !strcmp(a[0], "free")) {
-            d->root_clamp = 0;
-            if (nums(r, a + 1, na - 1, "root_roll:p", v))
-                return -1;
-            d->root_roll = v[0];
-            return 0;
-        }
-        return fail(r, r->line, "root", "expected 'clamp' or 'free ROLL_STIFFNESS'");
-    }
-    if (!strcmp(k, "nacelle")) {
-        if (room(r, d->n_nac, PG_MAX_ITEM, "nacelle"))
-            return -1;
-        pg_nacelle *c = &d->nac[d->n_nac];
-        if (word(r, c->name, sizeof c->name, a, na, 0, "nacelle") ||
-            nums(r, a + 1, na - 1, "y:n xa:a x:a z:a mass:p Iy:p kz:p kt:p ky:p", v))
-            return -1;
-        c->y = v[0], c->xa = v[1], c->x = v[2], c->z = v[3], c->mass = v[4], c->Iy = v[5];
-        c->kz = v[6], c->kt = v[7], c->ky = v[8], c->line = r->line;
-        d->n_nac++;
-        return 0;
-    }
-    if (!strcmp(k, "nacelle_mass_factor") || !strcmp(k, "pylon_factor")) {
-        if (nums(r, a, na, k[0] == 'n' ? "nacelle_mass_factor:p" : "pylon_factor:p", v))
-            return -1;
-        *(k[0] == 'n' ? &d->nac_mass_factor : &d->pylon_factor) = v[0];
-        return 0;
-    }
-    if (!strcmp(k, "surface")) {
-        if (room(r, d->n_surf, PG_MAX_ITEM, "surface"))
-            return -1;
-        pg_surface *s = &d->surf[d->n_surf];
-        memset(s, 0, sizeof *s);
-        if (word(r, s->name, sizeof s->name, a, na, 0, "surface"))
-            return -1;
-        if (na >= 2 && !strcmp(a[1], "allmoving")) {
-            if (nums(r, a + 2, na - 2,
-                     "hinge:n y0:n y1:p le0:a le1:a c0:p c1:p mass:n xcg:a Ih:n cla:p strips:i", v))
-                return -1;
-            s->kind = PG_SURF_ALLMOVING;
-            s->hinge = v[0], s->y0 = v[1], s->y1 = v[2], s->le0 = v[3], s->le1 = v[4];
-            s->c0 = v[5], s->c1 = v[6], s->mass = v[7], s->xcg = v[8], s->Ih = v[9];
-            s->cla = v[10], s->strips = (int)v[11];
-        } else if (na >= 2 && !strcmp(a[1], "flap")) {
-            if (nums(r, a + 2, na - 2, "y0:n y1:p hfrac:o mass:n xcg:a Ih:n", v))
-                return -1;
-            s->kind = PG_SURF_FLAP;
-            s->y0 = v[0], s->y1 = v[1], s->hfrac = v[2], s->mass = v[3], s->xcg = v[4];
-            s->Ih = v[5];
-        } else
-            return fail(r, r->line, "surface", "expected NAME allmoving ... or NAME flap ...");
-        if (s->y1 <= s->y0)
-            return fail(r, r->line, "y1", "grid not increasing (y1 %g <= y0 %g)", s->y1, s->y0);
-        if (s->Ih < s->mass * s->xcg * s->xcg)
-            return fail(r, r->line, "Ih", "less than mass xcg^2");
-        s->act_p1 = 200, s->act_w2 = 250, s->act_z2 = 0.6;
-        s->line = r->line;
-        d->n_surf++;
-        return 0;
-    }
-    if (!strcmp(k, "actuator")) {
-        int i;
-        for (i = 0; i < d->n_surf; i++)
-            if (na && !strcmp(d->surf[i].name, a[0]))
-                break;
-        if (i == d->n_surf)
-            return fail(r, r->line, "actuator", "no surface named '%s' before this line",
-                        na ? a[0] : "");
-        if (nums(r, a + 1, na - 1, "p1:p w2:p z2:p", v))
-            return -1;
-        d->surf[i].act_p1 = v[0], d->surf[i].act_w2 = v[1], d->surf[i].act_z2 = v[2];
-        return 0;
-    }
-    if (!strcmp(k, "actuators")) {
-        if (na != 3 || strcmp(a[0], "internal"))
-            return fail(r, r->line, "actuators", "expected 'internal UNIT SIGN'");
-        d->act_internal = 1;
-        if (word(r, d->cmd_unit, sizeof d->cmd_unit, a, na, 1, "unit") ||
-            word(r, d->cmd_sign, sizeof d->cmd_sign, a, na, 2, "sign"))
-            return -1;
-        if (strcmp(d->cmd_unit, "deg") && strcmp(d->cmd_unit, "rad"))
-            return fail(r, r->line, "unit", "expected deg or rad");
-        if (strcmp(d->cmd_sign, "ted") && strcmp(d->cmd_sign, "teu"))
-            return fail(r, r->line, "sign", "expected ted or teu");
-        return 0;
-    }
-    if (!strcmp(k, "turbulence")) {
-        if (na < 1 || strcmp(a[0], "dryden"))
-            return fail(r, r->line, "turbulence", "expected 'dryden SIGMA SCALE'");
-        if (nums(r, a + 1, na - 1, "sigma:p scale:p", v))
-            return -1;
-        d->turb_internal = 1, d->turb_sigma = v[0], d->turb_scale = v[1];
-        return 0;
-    }
-    if (!strcmp(k, "zone")) {
-        if (room(r, d->n_zone, PG_MAX_ITEM, "zone"))
-            return -1;
-        pg_zone *z = &d->zone[d->n_zone];
-        if (word(r, z->name, sizeof z->name, a, na, 0, "zone") ||
-            nums(r, a + 1, na - 1, "x:a", v))
-            return -1;
-        if (d->n_zone && v[0] <= d->zone[d->n_zone - 1].x)
-            return fail(r, r->line, "zone", "grid not increasing (x %g after %g)", v[0],
-                        d->zone[d->n_zone - 1].x);
-        z->x = v[0], z->line = r->line;
-        d->n_zone++;
-        return 0;
-    }
-    if (!strcmp(k, "accel")) {
-        if (room(r, d->n_acc, PG_MAX_SENSOR, "accel"))
-            return -1;
-        pg_accel *c = &d->acc[d->n_acc];
-        memset(c, 0, sizeof *c);
-        c->line = r->line, c->dir = 2;
-        if (word(r, c->name, sizeof c->name, a, na, 0, "accel") || na < 2)
-            return na < 2 ? fail(r, r->line, "body", "missing") : -1;
-        int used;
-        if (!strcmp(a[1], "wing")) {
-            c->body = PG_BODY_WING, used = 4;
-            if (nums(r, a + 2, na < 4 ? na - 2 : 2, "y:n chord:f", v))
-                return -1;
-            c->a = v[0], c->b = v[1];
-        } else if (!strcmp(a[1], "fuselage")) {
-            c->body = PG_BODY_FUSELAGE, used = 3;
-            if (nums(r, a + 2, na < 3 ? na - 2 : 1, "x:a", v))
-                return -1;
-            c->a = v[0];
-        } else if (!strcmp(a[1], "nacelle")) {
-            c->body = PG_BODY_NACELLE, used = 5;
-            int i;
-            for (i = 0; i < d->n_nac; i++)
-                if (na > 2 && !strcmp(d->nac[i].name, a[2]))
-                    break;
-            if (i == d->n_nac)
-                return fail(r, r->line, "nacelle", "no nacelle named '%s' before this line",
-                            na > 2 ? a[2] : "");
-            c->nacelle = i;
-            if (nums(r, a + 3, na < 4 ? na - 3 : 1, "dx:a", v))
-                return -1;
-            c->a = v[0];
-            if (na < 5 || (strcmp(a[4], "z") && strcmp(a[4], "y")))
-                return fail(r, r->line, "dir", "expected z or y");
-            c->dir = a[4][0] == 'z' ? 2 : 1;
-        } else
-            return fail(r, r->line, "body", "expected wing, fuselage or nacelle");
-        if (word(r, c->sign, sizeof c->sign, a, na, used, "sign"))
-            return -1;
-        rest(c->desc, sizeof c->desc, a + used + 1, na - used - 1);
-        d->n_acc++;
-        return 0;
-    }
-    if (!strcmp(k, "strain")) {
-        if (room(r, d->n_sg, PG_MAX_SENSOR, "strain"))
-            return -1;
-        pg_strain *g = &d->sg[d->n_sg];
-        memset(g, 0, sizeof *g);
-        if (word(r, g->name, sizeof g->name, a, na, 0, "strain") ||
-            nums(r, a + 1, na < 4 ? na - 1 : 3, "y:n depth:p rt:p", v))
-            return -1;
-        g->y = v[0], g->t = v[1], g->rt = v[2], g->line = r->line;
-        if (na < 6 || (strcmp(a[4], "upper") && strcmp(a[4], "lower")) ||
-            (strcmp(a[5], "bend") && strcmp(a[5], "torsion")))
-            return fail(r, r->line, "surface", "expected upper|lower bend|torsion");
-        g->upper = !strcmp(a[4], "upper"), g->torsion = !strcmp(a[5], "torsion");
-        rest(g->desc, sizeof g->desc, a + 6, na - 6);
-        d->n_sg++;
-        return 0;
-    }
-    if (!strcmp(k, "load")) {
-        if (room(r, d->n_ld, PG_MAX_LOAD, "load"))
-            return -1;
-        pg_load *l = &d->ld[d->n_ld];
-        if (word(r, l->name, sizeof l->name, a, na, 0, "load"))
-            return -1;
-        if (na < 2)
-            return fail(r, r->line, "kind", "missing");
-        l->kind = !strcmp(a[1], "shear") ? PG_LOAD_SHEAR : !strcmp(a[1], "bending") ?
-                  PG_LOAD_BENDING : !strcmp(a[1], "torsion") ? PG_LOAD_TORSION : 0;
-        if (!l->kind)
-            return fail(r, r->line, "kind", "expected shear, bending or torsion");
-        rest(l->desc, sizeof l->desc, a + 2, na - 2);
-        l->line = r->line;
-        d->n_ld++;
-        return 0;
-    }
-    return fail(r, r->line, k, "unknown keyword");
+    int used = BODY[b].used;
+    if (word(r, c->sign, sizeof c->sign, a, na, used, "sign"))
+        return -1;
+    rest(c->desc, sizeof c->desc, a + used + 1, na - used - 1);
+    return 0;
+}
+
+/* strain NAME Y DEPTH RT upper|lower bend|torsion DESC...: a strain gauge (m). */
+static int h_strain(rd *r, const args *l)
+{
+    static const char *const side[] = {"lower", "upper", NULL};
+    static const char *const gauge[] = {"bend", "torsion", NULL};
+    pg_strain *g = &r->d->sg[l->i];
+    char **a = l->a;
+    int na = l->na;
+    double v[3];
+    if (word(r, g->name, sizeof g->name, a, na, 0, "strain") ||
+        lead(r, a, na, 1, "y:n depth:p rt:p", v))
+        return -1;
+    g->y = v[0], g->t = v[1], g->rt = v[2], g->line = r->line;
+    g->upper = na < 6 ? -1 : pick(a[4], side);
+    g->torsion = na < 6 ? -1 : pick(a[5], gauge);
+    if (g->upper < 0 || g->torsion < 0)
+        return fail(r, r->line, "surface", "expected upper|lower bend|torsion");
+    rest(g->desc, sizeof g->desc, a + 6, na - 6);
+    return 0;
+}
+
+/* load NAME shear|bending|torsion DESC...: a wing-root load. */
+static int h_load(rd *r, const args *l)
+{
+    static const char *const kind[] = {"shear", "bending", "torsion", NULL};
+    pg_load *ld = &r->d->ld[l->i];
+    if (word(r, ld->name, sizeof ld->name, l->a, l->na, 0, "load"))
+        return -1;
+    if (l->na < 2)
+        return fail(r, r->line, "kind", "missing");
+    ld->kind = 1 + pick(l->a[1], kind); /* PG_LOAD_SHEAR, _BENDING, _TORSION */
+    if (!ld->kind)
+        return fail(r, r->line, "kind", "expected shear, bending or torsion");
+    rest(ld->desc, sizeof ld->desc, l->a + 2, l->na - 2);
+    ld->line = r->line;
+    return 0;
+}
+
+/* A field of pg_desc (offset and size); a list's count and capacity; a grid's values,
+ * count and line number. */
+#define FIELD(f) .at = offsetof(pg_desc, f), .size = sizeof ((pg_desc *)0)->f
+#define LIST(n, max) .count = offsetof(pg_desc, n), .cap = max
+#define GRID(f, n, ln) FIELD(f), .count = offsetof(pg_desc, n), .line_at = offsetof(pg_desc, ln)
+
+/* Every keyword, in the order of sarec-files(5). */
+static const keyword KEYS[] = {
+    {"include", h_include, .spec = NULL},
+    {"name", h_text, .spec = NULL, FIELD(name)},
+    {"poc", h_text, .spec = NULL, FIELD(poc)},
+    {"configuration", h_word, .spec = NULL, FIELD(configuration)},
+    {"standard", h_word, .spec = NULL, FIELD(standard)},
+    {"notes", h_notes, .spec = NULL},
+    {"fluid", h_fluid, .spec = NULL},
+    {"mach", h_grid, .spec = NULL, GRID(mach, n_mach, mach_line), .rule = 'p', .below = 5},
+    {"q_psf", h_grid, .spec = NULL, GRID(q_psf, n_q, q_line), .rule = 'n'},
+    {"q_range", h_range, .spec = "from:n to:p step:p", GRID(q_psf, n_q, q_line)},
+    {"speed_range", h_speed, .spec = "from:p to:p step:p"},
+    {"modes", h_int, .spec = "modes:i", FIELD(n_modes), .most = PG_MAX_MODES},
+    {"zeta", h_real, .spec = "zeta:n", FIELD(zeta), .below = 1},
+    {"compress", h_compress, .spec = NULL},
+    {"transonic", h_transonic, .spec = "tr_mach:p tr_width:p tr_gain:n"},
+    {"supersonic", h_supersonic, .spec = "sup_start:p sup_full:p"},
+    {"mn_cap", h_real, .spec = "mn_cap:o", FIELD(mn_cap)},
+    {"bref", h_real, .spec = "bref:p", FIELD(bref)},
+    {"wing_strips", h_int, .spec = "wing_strips:i", FIELD(wing_strips)},
+    {"wing_cla", h_real, .spec = "wing_cla:p", FIELD(wing_cla)},
+    {"fuselage", h_fuselage, .spec = "from:n to:p nel:i EI:p m:p", LIST(n_fus, PG_MAX_SEG)},
+    {"mount", h_spring, .spec = "x:n k:p", FIELD(mount), LIST(n_mount, PG_MAX_ITEM)},
+    {"attach", h_spring, .spec = "x:n k:p", FIELD(att), LIST(n_att, PG_MAX_ITEM)},
+    {"mass", h_mass, .spec = "x:n mass:p Iy:n", LIST(n_mass, PG_MAX_ITEM)},
+    {"ea", h_ea, .spec = "x:a y:n nel:i", LIST(n_ea, PG_MAX_SEG)},
+    {"wing_section", h_wing_section, .spec = "y0:n y1:p EI:p GJ:p m:p xcg:a Ia:p",
+     LIST(n_wsec, PG_MAX_SEG)},
+    {"planform", h_planform, .spec = "y:n le:a te:a", LIST(n_pf, PG_MAX_SEG)},
+    {"root", h_root, .spec = NULL},
+    {"nacelle", h_nacelle, .spec = NULL, LIST(n_nac, PG_MAX_ITEM)},
+    {"nacelle_mass_factor", h_real, .spec = "nacelle_mass_factor:p", FIELD(nac_mass_factor)},
+    {"pylon_factor", h_real, .spec = "pylon_factor:p", FIELD(pylon_factor)},
+    {"surface", h_surface, .spec = NULL, LIST(n_surf, PG_MAX_ITEM)},
+    {"actuator", h_actuator, .spec = NULL},
+    {"actuators", h_actuators, .spec = NULL},
+    {"turbulence", h_turbulence, .spec = NULL},
+    {"zone", h_zone, .spec = NULL, LIST(n_zone, PG_MAX_ITEM)},
+    {"accel", h_accel, .spec = NULL, LIST(n_acc, PG_MAX_SENSOR)},
+    {"strain", h_strain, .spec = NULL, LIST(n_sg, PG_MAX_SENSOR)},
+    {"load", h_load, .spec = NULL, LIST(n_ld, PG_MAX_LOAD)},
+};
+#undef FIELD
+#undef LIST
+#undef GRID
+
+/* One line, already split into tokens; tok[0] is the keyword. */
+static int line(rd *r, char **tok, int n)
+{
+    const keyword *k = KEYS;
+    while (k < KEYS + sizeof KEYS / sizeof KEYS[0] && strcmp(k->key, tok[0]))
+        k++;
+    if (k == KEYS + sizeof KEYS / sizeof KEYS[0])
+        return fail(r, r->line, tok[0], "unknown keyword");
+    args l = {.k = k, .a = tok + 1, .na = n - 1};
+    int *count = k->cap ? at(r, k->count) : NULL;
+    if (count && room(r, *count, k->cap, k->key))
+        return -1;
+    l.i = count ? *count : 0;
+    if ((k->spec && nums(r, l.a, l.na, k->spec, l.v)) || k->fn(r, &l))
+        return -1;
+    if (count)
+        (*count)++;
+    return 0;
 }
 
 /* Read one file (the top one or an include). */
