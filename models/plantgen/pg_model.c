@@ -212,142 +212,238 @@ static void gust_rows(const ix *Xi, const pg_desc *d, double U, double p, int z,
         kw[Xi->kus + 2 * z + k] = KA[k] * KB[k] * p;
 }
 
-int pg_model(const pg_desc *d, const pg_fe *fe, const pg_aero *ae, const pg_layout *L,
-             double mach, double q_psf, double *A, double *B, double *C, double *D,
-             char *err, size_t errlen)
-{
+/* One grid point: the flow, the generalized forces and the core model's rows. */
+typedef struct gp {
     ix Xi;
-    ix_make(&Xi, fe->nm, d->n_surf, d->n_zone);
-    int nm = Xi.nm, nv = Xi.nv, nx0 = Xi.nx0, nu0 = Xi.nu0, rc = -1;
-    double U, rho;
-    pg_flow(d, mach, q_psf, &U, &rho);
-    double p = U / ae->bref, pk[2] = {JB[0] * p, JB[1] * p};
-    double *R = calloc((size_t)nm * nv, sizeof *R), *Mt = calloc((size_t)nm * nm, sizeof *Mt);
-    double *Lv = malloc((size_t)nv * sizeof *Lv), *Mv = malloc((size_t)nv * sizeof *Mv);
-    double *La = malloc((size_t)nm * sizeof *La), *Ma = malloc((size_t)nm * sizeof *Ma);
-    double *G = malloc(3 * (size_t)nv * sizeof *G), *Qp = malloc((size_t)Xi.nz * sizeof *Qp);
-    double *Qv = malloc((size_t)Xi.nz * sizeof *Qv), *A0 = calloc((size_t)nx0 * nv, sizeof *A0);
-    double *C0 = calloc((size_t)L->ny * nv, sizeof *C0), *row = malloc((size_t)fe->ndof * sizeof *row);
-    double *row2 = malloc((size_t)fe->ndof * sizeof *row2), *rm = malloc((size_t)nm * sizeof *rm);
-    lapack_int *piv = malloc((size_t)nm * sizeof *piv);
-    if (!R || !Mt || !Lv || !Mv || !La || !Ma || !G || !Qp || !Qv || !A0 || !C0 || !row ||
-        !row2 || !rm || !piv) {
-        snprintf(err, errlen, "%s: out of memory", d->path);
-        goto out;
-    }
+    double mach, U, rho;       /* -, m/s, kg/m^3 */
+    double p, pk[2];           /* U / bref and the Jones lag poles beta_k U / bref, 1/s */
+    double *R, *Mt;            /* nm x nv, nm x nm: Mt eta'' = R [x0; u0] */
+    double *Lv, *Mv, *La, *Ma; /* a strip's lift (N/m, up) and moment (N, nose up) rows:
+                                * over [x0; u0] and over eta'' */
+    double *G;                 /* 3 nv: the strip zone's gust rows wd, wd', K{wd} */
+    double *Qp, *Qv;           /* nz: downwash Q = Qp z + Qv z' of the motion, m/s */
+    double *A0, *C0;           /* nx0 x nv, ny x nv: core state and output rows */
+    double *row, *row2, *rm;   /* ndof, ndof, nm */
+    lapack_int *piv;
+} gp;
+
+static void gp_free(gp *w)
+{
+    free(w->R), free(w->Mt), free(w->Lv), free(w->Mv), free(w->La), free(w->Ma), free(w->G);
+    free(w->Qp), free(w->Qv), free(w->A0), free(w->C0), free(w->row), free(w->row2);
+    free(w->rm), free(w->piv);
+}
+
+/* The flow at (mach, q_psf) and the work arrays (zeroed where summed into); -1: no memory. */
+static int gp_make(gp *w, const pg_desc *d, const pg_fe *fe, const pg_aero *ae,
+                   const pg_layout *L, double mach, double q_psf)
+{
+    memset(w, 0, sizeof *w);
+    ix_make(&w->Xi, fe->nm, d->n_surf, d->n_zone);
+    size_t nm = (size_t)w->Xi.nm, nv = (size_t)w->Xi.nv, nz = (size_t)w->Xi.nz;
+    size_t ndof = (size_t)fe->ndof;
+    w->mach = mach;
+    pg_flow(d, mach, q_psf, &w->U, &w->rho);
+    w->p = w->U / ae->bref, w->pk[0] = JB[0] * w->p, w->pk[1] = JB[1] * w->p;
+    w->R = calloc(nm * nv, sizeof *w->R), w->Mt = calloc(nm * nm, sizeof *w->Mt);
+    w->Lv = malloc(nv * sizeof *w->Lv), w->Mv = malloc(nv * sizeof *w->Mv);
+    w->La = malloc(nm * sizeof *w->La), w->Ma = malloc(nm * sizeof *w->Ma);
+    w->G = malloc(3 * nv * sizeof *w->G);
+    w->Qp = malloc(nz * sizeof *w->Qp), w->Qv = malloc(nz * sizeof *w->Qv);
+    w->A0 = calloc((size_t)w->Xi.nx0 * nv, sizeof *w->A0);
+    w->C0 = calloc((size_t)L->ny * nv, sizeof *w->C0);
+    w->row = malloc(ndof * sizeof *w->row), w->row2 = malloc(ndof * sizeof *w->row2);
+    w->rm = malloc(nm * sizeof *w->rm), w->piv = malloc(nm * sizeof *w->piv);
+    return w->R && w->Mt && w->Lv && w->Mv && w->La && w->Ma && w->G && w->Qp && w->Qv &&
+           w->A0 && w->C0 && w->row && w->row2 && w->rm && w->piv ? 0 : -1;
+}
+
+/* The structure in modal coordinates: unit modal mass, stiffness w^2, damping 2 zeta w,
+ * and the inertial force of each surface's deflection acceleration (-Phi^T Mqd). */
+static void structure_rows(gp *w, const pg_desc *d, const pg_fe *fe)
+{
+    const ix *Xi = &w->Xi;
+    int nm = Xi->nm, nv = Xi->nv;
     for (int j = 0; j < nm; j++) {
-        double w = fe->omega[j];
-        Mt[j * nm + j] = 1;
-        R[j * nv + Xi.eta + j] = -w * w;
-        R[j * nv + Xi.etad + j] = -2 * d->zeta * w;
-        for (int s = 0; s < Xi.ns; s++) {
+        double om = fe->omega[j];
+        w->Mt[j * nm + j] = 1;
+        w->R[j * nv + Xi->eta + j] = -om * om;
+        w->R[j * nv + Xi->etad + j] = -2 * d->zeta * om;
+        for (int s = 0; s < Xi->ns; s++) {
             double v = 0;
             for (int i = 0; i < fe->ndof; i++)
                 v += fe->phi[i * nm + j] * fe->Mqd[s][i];
-            R[j * nv + Xi.ud + 3 * s + 2] -= v;
+            w->R[j * nv + Xi->ud + 3 * s + 2] -= v;
         }
     }
-    /* strips */
-    for (int i = 0; rho > 0 && i < ae->n_st; i++) {
-        const pg_strip *st = &ae->st[i];
-        double b = st->b, cla, xac, xc, sb, T[12] = {0};
-        pg_aero_section(d, mach, st->sweep, &cla, &xac, &xc, &sb);
-        cla *= st->cla3;
-        memset(Lv, 0, (size_t)nv * sizeof *Lv), memset(Mv, 0, (size_t)nv * sizeof *Mv);
-        memset(La, 0, (size_t)nm * sizeof *La), memset(Ma, 0, (size_t)nm * sizeof *Ma);
-        double nc = M_PI * rho * b * b;
-        addz(&Xi, Lv, La, 2, st->H, nc);
-        addz(&Xi, Lv, La, 1, st->Al, nc * U);
-        addz(&Xi, Mv, Ma, 1, st->Al, -nc * U * b / 2);
-        addz(&Xi, Mv, Ma, 2, st->Al, -nc * b * b / 8);
-        for (int j = 0; j < Xi.nz; j++)
-            Qp[j] = U * st->Al[j], Qv[j] = st->H[j] + b * xc * st->Al[j];
-        if (st->flap >= 0) {
-            int f = Xi.ud + 3 * st->flap;
-            double fr = st->flap_frac, c = st->flap_c, r2 = rho * b * b * fr;
-            tfun(c, T);
-            Lv[f + 1] += -r2 * U * T[4], Lv[f + 2] += -r2 * b * T[1];
-            Mv[f] += -r2 * (T[4] + T[10]) * U * U;
-            Mv[f + 1] += -r2 * (T[1] - T[8] - c * T[4] + T[11] / 2) * U * b;
-            Mv[f + 2] += r2 * (T[7] + c * T[1]) * b * b;
-            Qp[nm + st->flap] += U * T[10] / M_PI * fr;
-            Qv[nm + st->flap] += b * T[11] / (2 * M_PI) * fr;
-        }
-        /* circulatory: factor lc = rho U b cla times the effective downwash */
-        double lc = rho * U * b * cla, lag = 1 - sb;
-        double q0 = sb + lag * (1 - JA[0] - JA[1]);
-        addz(&Xi, Lv, La, 0, Qp, lc * q0);
-        addz(&Xi, Lv, La, 1, Qv, lc * q0);
-        for (int k = 0; k < 2; k++) {
-            double ck = lc * lag * JA[k] * pk[k];
-            addz(&Xi, Lv, La, 0, Qv, ck);
-            for (int j = 0; j < Xi.nz; j++)
-                Lv[Xi.y[k] + j] += ck * (Qp[j] - pk[k] * Qv[j]);
-        }
-        double *wd = G, *wdd = G + nv, *kw = G + 2 * nv;
-        gust_rows(&Xi, d, U, p, st->zone, wd, wdd, kw);
-        for (int v = 0; v < nv; v++)
-            Lv[v] += nc * wdd[v] + lc * (lag * kw[v] + sb * wd[v]);
-        /* circulatory lift acts at the aerodynamic centre: Mc = -xac b Lc; the
-         * non-circulatory parts are already in Lv/Mv, so take the difference */
-        double arm = -xac * b;
-        for (int k = 0; k < 2; k++)
-            for (int j = 0; j < Xi.nz; j++)
-                Mv[Xi.y[k] + j] += arm * lc * lag * JA[k] * pk[k] * (Qp[j] - pk[k] * Qv[j]);
-        addz(&Xi, Mv, Ma, 0, Qp, arm * lc * q0);
-        addz(&Xi, Mv, Ma, 1, Qv, arm * lc * q0);
-        for (int k = 0; k < 2; k++)
-            addz(&Xi, Mv, Ma, 0, Qv, arm * lc * lag * JA[k] * pk[k]);
-        for (int v = 0; v < nv; v++)
-            Mv[v] += arm * lc * (lag * kw[v] + sb * wd[v]);
-        /* generalized forces */
-        for (int j = 0; j < nm; j++) {
-            double ch = -st->dy * st->H[j], ca = st->dy * st->Al[j];
-            if (ch == 0 && ca == 0)
-                continue;
-            for (int v = 0; v < nv; v++)
-                R[j * nv + v] += ch * Lv[v] + ca * Mv[v];
-            for (int l = 0; l < nm; l++)
-                Mt[j * nm + l] -= ch * La[l] + ca * Ma[l];
-        }
+}
+
+/* A strip's apparent-mass (non-circulatory) lift and moment of its plunge and pitch
+ * (nc = pi rho b^2, kg/m), and the downwash rows Qp, Qv of its motion. */
+static void strip_apparent(gp *w, const pg_strip *st, double xc, double nc)
+{
+    const ix *Xi = &w->Xi;
+    double b = st->b, U = w->U;
+    addz(Xi, w->Lv, w->La, 2, st->H, nc);
+    addz(Xi, w->Lv, w->La, 1, st->Al, nc * U);
+    addz(Xi, w->Mv, w->Ma, 1, st->Al, -nc * U * b / 2);
+    addz(Xi, w->Mv, w->Ma, 2, st->Al, -nc * b * b / 8);
+    for (int j = 0; j < Xi->nz; j++)
+        w->Qp[j] = U * st->Al[j], w->Qv[j] = st->H[j] + b * xc * st->Al[j];
+}
+
+/* A strip's flap (Theodorsen): apparent-mass lift and moment of the deflection, and its
+ * downwash, both scaled by the fraction of the strip the flap covers. */
+static void strip_flap(gp *w, const pg_strip *st)
+{
+    const ix *Xi = &w->Xi;
+    int f = Xi->ud + 3 * st->flap;
+    double U = w->U, b = st->b, T[12] = {0};
+    double fr = st->flap_frac, c = st->flap_c, r2 = w->rho * b * b * fr;
+    tfun(c, T);
+    w->Lv[f + 1] += -r2 * U * T[4], w->Lv[f + 2] += -r2 * b * T[1];
+    w->Mv[f] += -r2 * (T[4] + T[10]) * U * U;
+    w->Mv[f + 1] += -r2 * (T[1] - T[8] - c * T[4] + T[11] / 2) * U * b;
+    w->Mv[f + 2] += r2 * (T[7] + c * T[1]) * b * b;
+    w->Qp[Xi->nm + st->flap] += U * T[10] / M_PI * fr;
+    w->Qv[Xi->nm + st->flap] += b * T[11] / (2 * M_PI) * fr;
+}
+
+/* The circulatory lift of a strip: lc = rho U b cla (kg/s) times the effective downwash.
+ * sb is the supersonic blend, lag = 1 - sb the share that goes through the Jones lags
+ * and the Kussner function; q0 = sb + lag (1 - A1 - A2) is the lift of Q at once. */
+typedef struct circ {
+    double lc, lag, sb, q0;
+} circ;
+
+/* Add the circulatory lift (N/m, up) of a strip, and its apparent mass of the gust. */
+static void strip_lift(gp *w, const circ *c, double nc)
+{
+    const ix *Xi = &w->Xi;
+    const double *wd = w->G, *wdd = w->G + Xi->nv, *kw = w->G + 2 * Xi->nv;
+    addz(Xi, w->Lv, w->La, 0, w->Qp, c->lc * c->q0);
+    addz(Xi, w->Lv, w->La, 1, w->Qv, c->lc * c->q0);
+    for (int k = 0; k < 2; k++) {
+        double ck = c->lc * c->lag * JA[k] * w->pk[k];
+        addz(Xi, w->Lv, w->La, 0, w->Qv, ck);
+        for (int j = 0; j < Xi->nz; j++)
+            w->Lv[Xi->y[k] + j] += ck * (w->Qp[j] - w->pk[k] * w->Qv[j]);
     }
-    if (LAPACKE_dgesv(LAPACK_ROW_MAJOR, nm, nv, Mt, nm, piv, R, nv) != 0) {
-        snprintf(err, errlen, "%s: field 'mass': singular aeroelastic mass matrix at M %g q %g",
-                 d->path, mach, q_psf);
-        goto out;
-    }
-    /* core state equations */
+    for (int v = 0; v < Xi->nv; v++)
+        w->Lv[v] += nc * wdd[v] + c->lc * (c->lag * kw[v] + c->sb * wd[v]);
+}
+
+/* Add the moment (N, nose up) of the circulatory lift acting at the aerodynamic centre,
+ * arm = -xac b (m) from midchord: Mc = arm Lc. */
+static void strip_moment(gp *w, const circ *c, double arm)
+{
+    const ix *Xi = &w->Xi;
+    const double *wd = w->G, *kw = w->G + 2 * Xi->nv;
+    for (int k = 0; k < 2; k++)
+        for (int j = 0; j < Xi->nz; j++)
+            w->Mv[Xi->y[k] + j] += arm * c->lc * c->lag * JA[k] * w->pk[k] *
+                                   (w->Qp[j] - w->pk[k] * w->Qv[j]);
+    addz(Xi, w->Mv, w->Ma, 0, w->Qp, arm * c->lc * c->q0);
+    addz(Xi, w->Mv, w->Ma, 1, w->Qv, arm * c->lc * c->q0);
+    for (int k = 0; k < 2; k++)
+        addz(Xi, w->Mv, w->Ma, 0, w->Qv, arm * c->lc * c->lag * JA[k] * w->pk[k]);
+    for (int v = 0; v < Xi->nv; v++)
+        w->Mv[v] += arm * c->lc * (c->lag * kw[v] + c->sb * wd[v]);
+}
+
+/* Add a strip's forces to the generalized forces: the work of its lift (up) on the
+ * plunge H (down) and of its moment on the pitch Alpha, over its width dy (m). */
+static void strip_project(gp *w, const pg_strip *st)
+{
+    int nm = w->Xi.nm, nv = w->Xi.nv;
     for (int j = 0; j < nm; j++) {
-        A0[(Xi.eta + j) * nv + Xi.etad + j] = 1;
-        memcpy(A0 + (size_t)(Xi.etad + j) * nv, R + (size_t)j * nv, (size_t)nv * sizeof *A0);
+        double ch = -st->dy * st->H[j], ca = st->dy * st->Al[j];
+        if (ch == 0 && ca == 0)
+            continue;
+        for (int v = 0; v < nv; v++)
+            w->R[j * nv + v] += ch * w->Lv[v] + ca * w->Mv[v];
+        for (int l = 0; l < nm; l++)
+            w->Mt[j * nm + l] -= ch * w->La[l] + ca * w->Ma[l];
+    }
+}
+
+/* One aerodynamic strip: its section at this Mach number, its lift and moment, and their
+ * generalized forces. */
+static void strip(gp *w, const pg_desc *d, const pg_strip *st)
+{
+    double b = st->b, cla, xac, xc, sb;
+    pg_aero_section(d, w->mach, st->sweep, &cla, &xac, &xc, &sb);
+    cla *= st->cla3;
+    memset(w->Lv, 0, (size_t)w->Xi.nv * sizeof *w->Lv);
+    memset(w->Mv, 0, (size_t)w->Xi.nv * sizeof *w->Mv);
+    memset(w->La, 0, (size_t)w->Xi.nm * sizeof *w->La);
+    memset(w->Ma, 0, (size_t)w->Xi.nm * sizeof *w->Ma);
+    double nc = M_PI * w->rho * b * b;
+    strip_apparent(w, st, xc, nc);
+    if (st->flap >= 0)
+        strip_flap(w, st);
+    circ c = {.lc = w->rho * w->U * b * cla, .lag = 1 - sb, .sb = sb};
+    c.q0 = sb + c.lag * (1 - JA[0] - JA[1]);
+    gust_rows(&w->Xi, d, w->U, w->p, st->zone, w->G, w->G + w->Xi.nv, w->G + 2 * w->Xi.nv);
+    strip_lift(w, &c, nc);
+    /* the non-circulatory parts are already in Lv/Mv: the moment of the circulatory
+     * lift alone */
+    strip_moment(w, &c, -xac * b);
+    strip_project(w, st);
+}
+
+/* Core state rows: eta' = etadot, etadot' = R (solved), and the lag states
+ * Y_k' = -p_k Y_k + z. */
+static void core_states(gp *w)
+{
+    const ix *Xi = &w->Xi;
+    int nm = Xi->nm, nv = Xi->nv;
+    for (int j = 0; j < nm; j++) {
+        w->A0[(Xi->eta + j) * nv + Xi->etad + j] = 1;
+        memcpy(w->A0 + (size_t)(Xi->etad + j) * nv, w->R + (size_t)j * nv,
+               (size_t)nv * sizeof *w->A0);
     }
     for (int k = 0; k < 2; k++)
-        for (int j = 0; j < Xi.nz; j++) {
-            double *r = A0 + (size_t)(Xi.y[k] + j) * nv;
-            r[Xi.y[k] + j] = -pk[k];
-            r[j < nm ? Xi.eta + j : Xi.ud + 3 * (j - nm)] = 1;
+        for (int j = 0; j < Xi->nz; j++) {
+            double *r = w->A0 + (size_t)(Xi->y[k] + j) * nv;
+            r[Xi->y[k] + j] = -w->pk[k];
+            r[j < nm ? Xi->eta + j : Xi->ud + 3 * (j - nm)] = 1;
         }
+}
+
+/* Gust state rows per zone: the Kussner lags g_k' = -KB_k p g_k + wd, and after the
+ * first zone the 2nd-order Pade delay of wg by tau = (x_z - x_0) / U (s). */
+static void gust_states(gp *w, const pg_desc *d)
+{
+    const ix *Xi = &w->Xi;
+    int nv = Xi->nv;
     for (int z = 0; z < d->n_zone; z++) {
-        double *wd = G, *wdd = G + nv, *kw = G + 2 * nv;
-        gust_rows(&Xi, d, U, p, z, wd, wdd, kw);
+        double *wd = w->G, *wdd = w->G + nv, *kw = w->G + 2 * nv;
+        gust_rows(Xi, d, w->U, w->p, z, wd, wdd, kw);
         for (int k = 0; k < 2; k++) {
-            double *r = A0 + (size_t)(Xi.kus + 2 * z + k) * nv;
+            double *r = w->A0 + (size_t)(Xi->kus + 2 * z + k) * nv;
             for (int v = 0; v < nv; v++)
                 r[v] = wd[v];
-            r[Xi.kus + 2 * z + k] -= KB[k] * p;
+            r[Xi->kus + 2 * z + k] -= KB[k] * w->p;
         }
         if (z > 0) {
-            double tau = (d->zone[z].x - d->zone[0].x) / U;
-            int x1 = Xi.pade + 2 * (z - 1);
-            A0[(size_t)x1 * nv + x1 + 1] = 1;
-            double *r = A0 + (size_t)(x1 + 1) * nv;
-            r[x1] = -12 / (tau * tau), r[x1 + 1] = -6 / tau, r[Xi.wg] = 1;
+            double tau = (d->zone[z].x - d->zone[0].x) / w->U;
+            int x1 = Xi->pade + 2 * (z - 1);
+            w->A0[(size_t)x1 * nv + x1 + 1] = 1;
+            double *r = w->A0 + (size_t)(x1 + 1) * nv;
+            r[x1] = -12 / (tau * tau), r[x1 + 1] = -6 / tau, r[Xi->wg] = 1;
         }
     }
-    /* outputs */
-    int y = 0;
-    for (int i = 0; i < d->n_acc; i++, y++) {
-        const pg_accel *a = &d->acc[i];
+}
+
+/* Accelerometer output rows (g, by the sensor's sign): the point's physical acceleration
+ * row, through the modes, times eta'' = R [x0; u0]. */
+static void accel_rows(gp *w, const pg_desc *d, const pg_fe *fe)
+{
+    int nm = w->Xi.nm, nv = w->Xi.nv;
+    double *row = w->row;
+    for (int y = 0; y < d->n_acc; y++) {
+        const pg_accel *a = &d->acc[y];
         memset(row, 0, (size_t)fe->ndof * sizeof *row);
         if (a->body == PG_BODY_WING) {
             double le, c;
@@ -358,7 +454,7 @@ int pg_model(const pg_desc *d, const pg_fe *fe, const pg_aero *ae, const pg_layo
         else {
             int q = fe->nac_dof[a->nacelle];
             if (a->dir == 2)
-                row[q] = 1, row[q + 1] = -a->a;
+                row[q] = 1, row[q + 1] = -a->a; /* w at dx aft of the CG: w - dx ry */
             else
                 row[q + 2] = 1;
         }
@@ -367,130 +463,197 @@ int pg_model(const pg_desc *d, const pg_fe *fe, const pg_aero *ae, const pg_layo
             double v = 0;
             for (int k = 0; k < fe->ndof; k++)
                 v += row[k] * fe->phi[k * nm + j];
-            rm[j] = v * sg / PG_G0;
+            w->rm[j] = v * sg / PG_G0;
         }
         for (int j = 0; j < nm; j++)
             for (int v = 0; v < nv; v++)
-                C0[(size_t)y * nv + v] += rm[j] * R[(size_t)j * nv + v];
+                w->C0[(size_t)y * nv + v] += w->rm[j] * w->R[(size_t)j * nv + v];
     }
-    for (int i = 0; i < d->n_sg; i++, y++) {
+}
+
+/* Strain-gauge output rows (microstrain, tension positive), after the accelerometers. */
+static void strain_rows(gp *w, const pg_desc *d, const pg_fe *fe)
+{
+    int nm = w->Xi.nm, nv = w->Xi.nv;
+    for (int i = 0; i < d->n_sg; i++) {
         const pg_strain *g = &d->sg[i];
-        pg_fe_wing_strain(fe, g->y, row, row2);
+        double *r = w->C0 + (size_t)(d->n_acc + i) * nv;
+        pg_fe_wing_strain(fe, g->y, w->row, w->row2);
         double sg = g->upper ? -1 : 1;
         for (int j = 0; j < nm; j++) {
             double vk = 0, vt = 0;
             for (int k = 0; k < fe->ndof; k++)
-                vk += row[k] * fe->phi[k * nm + j], vt += row2[k] * fe->phi[k * nm + j];
+                vk += w->row[k] * fe->phi[k * nm + j], vt += w->row2[k] * fe->phi[k * nm + j];
             /* bending: surface strain -+ kappa t/2; torsion 45 deg gauge: gamma/2 */
-            C0[(size_t)y * nv + Xi.eta + j] =
-                1e6 * (g->torsion ? -sg * g->rt * vt / 2 : sg * g->t / 2 * vk);
+            r[w->Xi.eta + j] = 1e6 * (g->torsion ? -sg * g->rt * vt / 2 : sg * g->t / 2 * vk);
         }
     }
-    if (d->n_ld) {
-        double *rl = malloc(3 * (size_t)fe->ndof * sizeof *rl);
-        if (!rl) {
-            snprintf(err, errlen, "%s: out of memory", d->path);
-            goto out;
-        }
-        pg_fe_root_loads(fe, rl, rl + fe->ndof, rl + 2 * fe->ndof);
-        for (int i = 0; i < d->n_ld; i++, y++) {
-            int kd = d->ld[i].kind - 1;
-            double f = kd == 0 ? 1 / PG_LBF : 1 / PG_INLBF;
-            for (int j = 0; j < nm; j++) {
-                double v = 0;
-                for (int k = 0; k < fe->ndof; k++)
-                    v += rl[kd * fe->ndof + k] * fe->phi[k * nm + j];
-                C0[(size_t)y * nv + Xi.eta + j] = v * f;
-            }
-        }
-        free(rl);
-    }
+}
 
-    /* written model: x = [x0; xe], u0 = E xe + F u, xe' = Ae xe + Be u */
-    int ne = L->nx - nx0, nu = L->nu, nx = L->nx;
-    double *E = calloc((size_t)nu0 * (ne ? ne : 1), sizeof *E);
-    double *F = calloc((size_t)nu0 * nu, sizeof *F);
-    double *Ae = calloc((size_t)(ne ? ne * ne : 1), sizeof *Ae);
-    double *Be = calloc((size_t)(ne ? ne : 1) * nu, sizeof *Be);
-    if (!E || !F || !Ae || !Be) {
-        free(E), free(F), free(Ae), free(Be);
-        snprintf(err, errlen, "%s: out of memory", d->path);
-        goto out;
-    }
-    int e = 0, u = 0;
-    for (int s = 0; s < d->n_surf; s++) {
-        if (d->act_internal) {
-            const pg_surface *sf = &d->surf[s];
-            double p1 = sf->act_p1, w = sf->act_w2, zz = sf->act_z2;
-            double c2 = 2 * zz * w + p1, c1 = w * w + 2 * zz * w * p1, c0 = p1 * w * w;
-            double sc = (strcmp(d->cmd_sign, "teu") ? 1 : -1) *
-                        (strcmp(d->cmd_unit, "deg") ? 1 : M_PI / 180);
-            for (int k = 0; k < 3; k++)
-                E[(3 * s + k) * ne + e + k] = 1;
-            Ae[e * ne + e + 1] = 1, Ae[(e + 1) * ne + e + 2] = 1;
-            Ae[(e + 2) * ne + e] = -c0, Ae[(e + 2) * ne + e + 1] = -c1;
-            Ae[(e + 2) * ne + e + 2] = -c2;
-            Be[(e + 2) * nu + u] = c0 * sc;
-            e += 3, u += 1;
-        } else {
-            for (int k = 0; k < 3; k++)
-                F[(3 * s + k) * nu + u + k] = M_PI / 180;
-            u += 3;
+/* Wing-root load output rows (lbf, in-lbf), after the strain gauges; -1: no memory. */
+static int load_rows(gp *w, const pg_desc *d, const pg_fe *fe)
+{
+    int nm = w->Xi.nm, nv = w->Xi.nv, n = fe->ndof;
+    if (!d->n_ld)
+        return 0;
+    double *rl = malloc(3 * (size_t)n * sizeof *rl);
+    if (!rl)
+        return -1;
+    pg_fe_root_loads(fe, rl, rl + n, rl + 2 * n);
+    for (int i = 0; i < d->n_ld; i++) {
+        double *r = w->C0 + (size_t)(d->n_acc + d->n_sg + i) * nv;
+        int kd = d->ld[i].kind - 1;
+        double f = kd == 0 ? 1 / PG_LBF : 1 / PG_INLBF;
+        for (int j = 0; j < nm; j++) {
+            double v = 0;
+            for (int k = 0; k < n; k++)
+                v += rl[kd * n + k] * fe->phi[k * nm + j];
+            r[w->Xi.eta + j] = v * f;
         }
     }
-    int iw = 3 * d->n_surf, iwd = iw + 1;
-    if (d->turb_internal) {
-        double Lt = d->turb_scale, tau = Lt / U, K = d->turb_sigma * sqrt(tau / M_PI);
-        double cd0 = K / (tau * tau), cd1 = K * sqrt(3.0) / tau;
-        /* x1' = x2, x2' = -x1/tau^2 - 2 x2/tau + n, wg = cd0 x1 + cd1 x2 */
-        Ae[e * ne + e + 1] = 1;
-        Ae[(e + 1) * ne + e] = -1 / (tau * tau), Ae[(e + 1) * ne + e + 1] = -2 / tau;
-        Be[(e + 1) * nu + u] = 1;
-        E[iw * ne + e] = cd0, E[iw * ne + e + 1] = cd1;
-        E[iwd * ne + e] = cd1 * (-1 / (tau * tau));
-        E[iwd * ne + e + 1] = cd0 + cd1 * (-2 / tau);
-        F[iwd * nu + u] = cd1;
-    } else {
-        F[iw * nu + u] = PG_FT, F[iwd * nu + u + 1] = PG_FT;
+    free(rl);
+    return 0;
+}
+
+/* The written model's extra states xe and inputs u: u0 = E xe + F u, xe' = Ae xe + Be u. */
+typedef struct ext {
+    int ne, nu;
+    double *E, *F, *Ae, *Be;   /* nu0 x ne, nu0 x nu, ne x ne, ne x nu */
+} ext;
+
+/* Surface inputs: a 3rd-order internal actuator per surface from CMD (its unit and sign
+ * to rad ted), or the POS, RAT, ACC inputs from deg to rad.  *e, *u: the next free
+ * state and input. */
+static void surface_inputs(ext *x, const pg_desc *d, int *e, int *u)
+{
+    int ne = x->ne, nu = x->nu;
+    for (int s = 0; s < d->n_surf; s++) {
+        if (!d->act_internal) {
+            for (int k = 0; k < 3; k++)
+                x->F[(3 * s + k) * nu + *u + k] = M_PI / 180;
+            *u += 3;
+            continue;
+        }
+        const pg_surface *sf = &d->surf[s];
+        double p1 = sf->act_p1, w = sf->act_w2, zz = sf->act_z2;
+        double c2 = 2 * zz * w + p1, c1 = w * w + 2 * zz * w * p1, c0 = p1 * w * w;
+        double sc = (strcmp(d->cmd_sign, "teu") ? 1 : -1) *
+                    (strcmp(d->cmd_unit, "deg") ? 1 : M_PI / 180);
+        int i = *e;
+        for (int k = 0; k < 3; k++)
+            x->E[(3 * s + k) * ne + i + k] = 1;
+        x->Ae[i * ne + i + 1] = 1, x->Ae[(i + 1) * ne + i + 2] = 1;
+        x->Ae[(i + 2) * ne + i] = -c0, x->Ae[(i + 2) * ne + i + 1] = -c1;
+        x->Ae[(i + 2) * ne + i + 2] = -c2;
+        x->Be[(i + 2) * nu + *u] = c0 * sc;
+        *e += 3, *u += 1;
     }
-    memset(A, 0, (size_t)nx * nx * sizeof *A);
-    memset(B, 0, (size_t)nx * nu * sizeof *B);
-    for (int i = 0; i < nx0; i++) {
-        const double *r = A0 + (size_t)i * nv;
-        memcpy(A + (size_t)i * nx, r, (size_t)nx0 * sizeof *A);
+}
+
+/* Gust inputs: wg, wgdot (m/s up) from a Dryden filter of unit noise (sigma m/s, scale m)
+ * or from the WG, WGDOT inputs in ft/s. */
+static void gust_inputs(ext *x, const pg_desc *d, double U, int e, int u)
+{
+    int ne = x->ne, nu = x->nu, iw = 3 * d->n_surf, iwd = iw + 1;
+    if (!d->turb_internal) {
+        x->F[iw * nu + u] = PG_FT, x->F[iwd * nu + u + 1] = PG_FT;
+        return;
+    }
+    double Lt = d->turb_scale, tau = Lt / U, K = d->turb_sigma * sqrt(tau / M_PI);
+    double cd0 = K / (tau * tau), cd1 = K * sqrt(3.0) / tau;
+    /* x1' = x2, x2' = -x1/tau^2 - 2 x2/tau + n, wg = cd0 x1 + cd1 x2 */
+    x->Ae[e * ne + e + 1] = 1;
+    x->Ae[(e + 1) * ne + e] = -1 / (tau * tau), x->Ae[(e + 1) * ne + e + 1] = -2 / tau;
+    x->Be[(e + 1) * nu + u] = 1;
+    x->E[iw * ne + e] = cd0, x->E[iw * ne + e + 1] = cd1;
+    x->E[iwd * ne + e] = cd1 * (-1 / (tau * tau));
+    x->E[iwd * ne + e + 1] = cd0 + cd1 * (-2 / tau);
+    x->F[iwd * nu + u] = cd1;
+}
+
+/* n rows of the written model from core rows R0 over [x0; u0] (nx0 + nu0 wide): the x0
+ * part as it is, the u0 part through E into the xe columns of P (nx0 + ne wide) and
+ * through F into Q (nu wide).  P and Q are zero before. */
+static void expand(const ext *x, const double *R0, int n, int nx0, int nu0, double *P,
+                   double *Q)
+{
+    int nv = nx0 + nu0, nx = nx0 + x->ne, ne = x->ne, nu = x->nu;
+    for (int i = 0; i < n; i++) {
+        const double *r = R0 + (size_t)i * nv;
+        memcpy(P + (size_t)i * nx, r, (size_t)nx0 * sizeof *P);
         for (int k = 0; k < nu0; k++) {
             double bk = r[nx0 + k];
             if (bk == 0)
                 continue;
             for (int j = 0; j < ne; j++)
-                A[(size_t)i * nx + nx0 + j] += bk * E[k * ne + j];
+                P[(size_t)i * nx + nx0 + j] += bk * x->E[k * ne + j];
             for (int j = 0; j < nu; j++)
-                B[(size_t)i * nu + j] += bk * F[k * nu + j];
+                Q[(size_t)i * nu + j] += bk * x->F[k * nu + j];
         }
     }
+}
+
+/* The written model A, B, C, D from the core rows: x = [x0; xe], inputs u. */
+static int written_model(const gp *w, const pg_desc *d, const pg_layout *L, double *A,
+                         double *B, double *C, double *D)
+{
+    int nx0 = w->Xi.nx0, nu0 = w->Xi.nu0, nx = L->nx, nu = L->nu, ne = nx - nx0;
+    ext x = {.ne = ne, .nu = nu};
+    x.E = calloc((size_t)nu0 * (ne ? ne : 1), sizeof *x.E);
+    x.F = calloc((size_t)nu0 * nu, sizeof *x.F);
+    x.Ae = calloc((size_t)(ne ? ne * ne : 1), sizeof *x.Ae);
+    x.Be = calloc((size_t)(ne ? ne : 1) * nu, sizeof *x.Be);
+    if (!x.E || !x.F || !x.Ae || !x.Be) {
+        free(x.E), free(x.F), free(x.Ae), free(x.Be);
+        return -1;
+    }
+    int e = 0, u = 0;
+    surface_inputs(&x, d, &e, &u);
+    gust_inputs(&x, d, w->U, e, u);
+    memset(A, 0, (size_t)nx * nx * sizeof *A);
+    memset(B, 0, (size_t)nx * nu * sizeof *B);
+    expand(&x, w->A0, nx0, nx0, nu0, A, B);
     for (int i = 0; i < ne; i++) {
-        memcpy(A + (size_t)(nx0 + i) * nx + nx0, Ae + (size_t)i * ne, (size_t)ne * sizeof *A);
-        memcpy(B + (size_t)(nx0 + i) * nu, Be + (size_t)i * nu, (size_t)nu * sizeof *B);
+        memcpy(A + (size_t)(nx0 + i) * nx + nx0, x.Ae + (size_t)i * ne, (size_t)ne * sizeof *A);
+        memcpy(B + (size_t)(nx0 + i) * nu, x.Be + (size_t)i * nu, (size_t)nu * sizeof *B);
     }
     memset(C, 0, (size_t)L->ny * nx * sizeof *C);
     memset(D, 0, (size_t)L->ny * nu * sizeof *D);
-    for (int i = 0; i < L->ny; i++) {
-        const double *r = C0 + (size_t)i * nv;
-        memcpy(C + (size_t)i * nx, r, (size_t)nx0 * sizeof *C);
-        for (int k = 0; k < nu0; k++) {
-            double dk = r[nx0 + k];
-            if (dk == 0)
-                continue;
-            for (int j = 0; j < ne; j++)
-                C[(size_t)i * nx + nx0 + j] += dk * E[k * ne + j];
-            for (int j = 0; j < nu; j++)
-                D[(size_t)i * nu + j] += dk * F[k * nu + j];
-        }
+    expand(&x, w->C0, L->ny, nx0, nu0, C, D);
+    free(x.E), free(x.F), free(x.Ae), free(x.Be);
+    return 0;
+}
+
+int pg_model(const pg_desc *d, const pg_fe *fe, const pg_aero *ae, const pg_layout *L,
+             double mach, double q_psf, double *A, double *B, double *C, double *D,
+             char *err, size_t errlen)
+{
+    gp w;
+    int rc = -1;
+    if (gp_make(&w, d, fe, ae, L, mach, q_psf)) {
+        snprintf(err, errlen, "%s: out of memory", d->path);
+        goto out;
     }
-    free(E), free(F), free(Ae), free(Be);
+    structure_rows(&w, d, fe);
+    for (int i = 0; w.rho > 0 && i < ae->n_st; i++)
+        strip(&w, d, &ae->st[i]);
+    /* eta'' = Mt^-1 R [x0; u0] */
+    if (LAPACKE_dgesv(LAPACK_ROW_MAJOR, w.Xi.nm, w.Xi.nv, w.Mt, w.Xi.nm, w.piv, w.R,
+                      w.Xi.nv) != 0) {
+        snprintf(err, errlen, "%s: field 'mass': singular aeroelastic mass matrix at M %g q %g",
+                 d->path, mach, q_psf);
+        goto out;
+    }
+    core_states(&w);
+    gust_states(&w, d);
+    accel_rows(&w, d, fe);
+    strain_rows(&w, d, fe);
+    if (load_rows(&w, d, fe) || written_model(&w, d, L, A, B, C, D)) {
+        snprintf(err, errlen, "%s: out of memory", d->path);
+        goto out;
+    }
     rc = 0;
 out:
-    free(R), free(Mt), free(Lv), free(Mv), free(La), free(Ma), free(G), free(Qp), free(Qv);
-    free(A0), free(C0), free(row), free(row2), free(rm), free(piv);
+    gp_free(&w);
     return rc;
 }
