@@ -307,25 +307,11 @@ static int make_nodes(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
     return 0;
 }
 
-int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
+/* Stiffness and consistent mass of the beam elements: each with the wing section at its
+ * midspan or the fuselage segment at its middle. */
+static void beam_elements(pg_fe *fe, const pg_desc *d, double *T)
 {
-    memset(fe, 0, sizeof *fe);
-    if (make_nodes(fe, d, err, errlen))
-        return -1;
-    int n = fe->ndof, rc = -1;
-    size_t nn = (size_t)n * n;
-    fe->M = calloc(nn, sizeof *fe->M);
-    fe->K = calloc(nn, sizeof *fe->K);
-    double *T = malloc(6 * (size_t)n * sizeof *T);
-    double *r1 = calloc((size_t)n, sizeof *r1), *r2 = calloc((size_t)n, sizeof *r2);
-    double *r3 = calloc((size_t)n, sizeof *r3), *Kc = NULL, *Mc = NULL, *w = NULL;
-    if (!fe->M || !fe->K || !T || !r1 || !r2 || !r3)
-        goto oom;
-    for (int i = 0; i < d->n_surf; i++)
-        if (!(fe->Mqd[i] = calloc((size_t)n, sizeof *fe->Mqd[i])))
-            goto oom;
-
-    /* beam elements */
+    int n = fe->ndof;
     elem e;
     for (int i = 0; elem_at(fe, i, &e) == 0; i++) {
         double k[6][6], m[6][6];
@@ -346,7 +332,12 @@ int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
         assemble(fe->K, n, T, k);
         assemble(fe->M, n, T, m);
     }
-    /* mounts, lumped masses on the fuselage */
+}
+
+/* The fuselage's mount springs (N/m) and lumped masses (kg, pitch inertia kg m^2). */
+static void fuselage_points(pg_fe *fe, const pg_desc *d, double *r1, double *r2)
+{
+    int n = fe->ndof;
     for (int i = 0; i < d->n_mount; i++) {
         pg_fe_fus_point(fe, d->mount[i].x, r1, NULL);
         outer(fe->K, n, r1, r1, d->mount[i].k);
@@ -356,21 +347,32 @@ int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
         outer(fe->M, n, r1, r1, d->mass[i].m);
         outer(fe->M, n, r2, r2, d->mass[i].Iy);
     }
-    /* wing root: roll spring to the wall, vertical springs to the fuselage beam */
-    if (!d->root_clamp) {
-        const pg_node *rt = &fe->node[fe->wroot];
-        memset(r1, 0, (size_t)n * sizeof *r1);
-        r1[rt->dof[1]] = 1;
-        outer(fe->K, n, r1, r1, d->root_roll);
-        for (int i = 0; i < d->n_att; i++) {
-            pg_fe_wing_point(fe, d->att[i].x, rt->y, r1, NULL, NULL);
-            pg_fe_fus_point(fe, d->att[i].x, r2, NULL);
-            for (int j = 0; j < n; j++)
-                r1[j] -= r2[j];
-            outer(fe->K, n, r1, r1, d->att[i].k);
-        }
+}
+
+/* A free wing root: the roll spring to the wall (N m/rad) and the vertical springs (N/m)
+ * from points of the root chord to the fuselage beam below them. */
+static void wing_root(pg_fe *fe, const pg_desc *d, double *r1, double *r2)
+{
+    int n = fe->ndof;
+    const pg_node *rt = &fe->node[fe->wroot];
+    memset(r1, 0, (size_t)n * sizeof *r1);
+    r1[rt->dof[1]] = 1;
+    outer(fe->K, n, r1, r1, d->root_roll);
+    for (int i = 0; i < d->n_att; i++) {
+        pg_fe_wing_point(fe, d->att[i].x, rt->y, r1, NULL, NULL);
+        pg_fe_fus_point(fe, d->att[i].x, r2, NULL);
+        for (int j = 0; j < n; j++)
+            r1[j] -= r2[j];
+        outer(fe->K, n, r1, r1, d->att[i].k);
     }
-    /* nacelles on pylons */
+}
+
+/* The nacelles: rigid masses (w, pitch, lateral v at the centre of mass) on pylon springs
+ * against the wing at the attachment: vertical, pitch, and lateral at the nacelle's
+ * height z below the wing (v_n + z rx). */
+static void nacelles(pg_fe *fe, const pg_desc *d, double *r1, double *r2, double *r3)
+{
+    int n = fe->ndof;
     for (int i = 0; i < d->n_nac; i++) {
         const pg_nacelle *c = &d->nac[i];
         int q = fe->nac_dof[i];
@@ -387,7 +389,14 @@ int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
         outer(fe->K, n, r3, r3, c->kt);
         outer(fe->K, n, r2, r2, c->ky);
     }
-    /* control surfaces: rigid with their body, deflection prescribed */
+}
+
+/* The control surfaces: rigid with their body at the hinge (shaft on the fuselage, hinge
+ * line on the wing), deflection prescribed: their mass and inertia join M, and Mqd is
+ * the inertial coupling with the deflection (centre of mass xcg aft of the hinge). */
+static void surfaces(pg_fe *fe, const pg_desc *d, double *r1, double *r2, double *r3)
+{
+    int n = fe->ndof;
     for (int i = 0; i < d->n_surf; i++) {
         const pg_surface *s = &d->surf[i];
         if (s->kind == PG_SURF_ALLMOVING)
@@ -402,9 +411,16 @@ int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
         outer(fe->M, n, r3, r3, s->mass);
         outer(fe->M, n, r2, r2, s->Ih - s->mass * s->xcg * s->xcg);
     }
+}
 
-    /* natural modes */
-    Kc = malloc(nn * sizeof *Kc), Mc = malloc(nn * sizeof *Mc), w = malloc((size_t)n * sizeof *w);
+/* The lowest natural modes of K phi = w^2 M phi: omega (rad/s) and phi, mass-normalised,
+ * each signed so its largest component is positive. */
+static int modes(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
+{
+    int n = fe->ndof, rc = -1;
+    size_t nn = (size_t)n * n;
+    double *Kc = malloc(nn * sizeof *Kc), *Mc = malloc(nn * sizeof *Mc);
+    double *w = malloc((size_t)n * sizeof *w);
     if (!Kc || !Mc || !w)
         goto oom;
     memcpy(Kc, fe->K, nn * sizeof *Kc);
@@ -440,7 +456,37 @@ int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
 oom:
     snprintf(err, errlen, "%s: out of memory", d->path);
 out:
-    free(T), free(r1), free(r2), free(r3), free(Kc), free(Mc), free(w);
+    free(Kc), free(Mc), free(w);
+    return rc;
+}
+
+int pg_fe_build(pg_fe *fe, const pg_desc *d, char *err, size_t errlen)
+{
+    memset(fe, 0, sizeof *fe);
+    if (make_nodes(fe, d, err, errlen))
+        return -1;
+    int n = fe->ndof, rc = -1;
+    fe->M = calloc((size_t)n * n, sizeof *fe->M);
+    fe->K = calloc((size_t)n * n, sizeof *fe->K);
+    double *T = malloc(6 * (size_t)n * sizeof *T);
+    double *r1 = calloc((size_t)n, sizeof *r1), *r2 = calloc((size_t)n, sizeof *r2);
+    double *r3 = calloc((size_t)n, sizeof *r3);
+    int ok = fe->M && fe->K && T && r1 && r2 && r3;
+    for (int i = 0; ok && i < d->n_surf; i++)
+        ok = (fe->Mqd[i] = calloc((size_t)n, sizeof *fe->Mqd[i])) != NULL;
+    if (!ok) {
+        snprintf(err, errlen, "%s: out of memory", d->path);
+        goto out;
+    }
+    beam_elements(fe, d, T);
+    fuselage_points(fe, d, r1, r2);
+    if (!d->root_clamp)
+        wing_root(fe, d, r1, r2);
+    nacelles(fe, d, r1, r2, r3);
+    surfaces(fe, d, r1, r2, r3);
+    rc = modes(fe, d, err, errlen);
+out:
+    free(T), free(r1), free(r2), free(r3);
     if (rc)
         pg_fe_free(fe);
     return rc;
