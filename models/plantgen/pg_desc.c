@@ -597,7 +597,7 @@ static int h_zone(rd *r, const args *l)
     return 0;
 }
 
-/* The body of an accelerometer: where its numbers start, how many words precede its sign. */
+/* The bodies of an accelerometer: the word index of its numbers (spec) and of its sign. */
 static const struct {
     const char *name;
     int body, from, used;
@@ -607,8 +607,9 @@ static const struct {
     {"fuselage", PG_BODY_FUSELAGE, 2, 3, "x:a"},
     {"nacelle", PG_BODY_NACELLE, 3, 5, "dx:a"},
 };
+enum { NBODY = sizeof BODY / sizeof BODY[0] };
 
-/* accel NAME nacelle NAC DX z|y: the nacelle and direction of a nacelle accelerometer. */
+/* accel NAME nacelle NAC ...: the index of nacelle NAC (named before this line). */
 static int accel_nacelle(rd *r, pg_accel *c, char **a, int na)
 {
     pg_desc *d = r->d;
@@ -635,9 +636,9 @@ static int h_accel(rd *r, const args *l)
         return fail(r, r->line, "body", "missing");
     if (word(r, c->name, sizeof c->name, a, na, 0, "accel"))
         return -1;
-    while (b < 3 && strcmp(a[1], BODY[b].name))
+    while (b < NBODY && strcmp(a[1], BODY[b].name))
         b++;
-    if (b == 3)
+    if (b == NBODY)
         return fail(r, r->line, "body", "expected wing, fuselage or nacelle");
     c->body = BODY[b].body;
     if ((c->body == PG_BODY_NACELLE && accel_nacelle(r, c, a, na)) ||
@@ -746,14 +747,15 @@ static const keyword KEYS[] = {
 #undef FIELD
 #undef LIST
 #undef GRID
+enum { NKEYS = sizeof KEYS / sizeof KEYS[0] };
 
 /* One line, already split into tokens; tok[0] is the keyword. */
 static int line(rd *r, char **tok, int n)
 {
     const keyword *k = KEYS;
-    while (k < KEYS + sizeof KEYS / sizeof KEYS[0] && strcmp(k->key, tok[0]))
+    while (k < KEYS + NKEYS && strcmp(k->key, tok[0]))
         k++;
-    if (k == KEYS + sizeof KEYS / sizeof KEYS[0])
+    if (k == KEYS + NKEYS)
         return fail(r, r->line, tok[0], "unknown keyword");
     args l = {.k = k, .a = tok + 1, .na = n - 1};
     int *count = k->cap ? at(r, k->count) : NULL;
