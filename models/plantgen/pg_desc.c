@@ -869,6 +869,13 @@ static int check(rd *r, const char *path, int last)
                                         pg_planform(d, s->y1, &le, &c)))
             return fail(r, s->line, "y1", "flap outside the wing planform");
     }
+    for (int i = 0; i < d->n_acc; i++) {
+        const pg_accel *a = &d->acc[i];
+        double le, c;
+        if (a->body == PG_BODY_WING && pg_planform(d, a->a, &le, &c))
+            return fail(r, a->line, "accel", "%s: span station %g outside the wing planform",
+                        a->name, a->a);
+    }
     if (!d->n_zone) {
         snprintf(d->zone[0].name, sizeof d->zone[0].name, "all");
         d->zone[0].x = 0, d->n_zone = 1;

@@ -23,6 +23,7 @@ CASES = [
     ("modes 8", "modes 2.5", "modes"),
     ("zeta 0", "zeta 1.5", "zeta"),
     ("root clamp", "", "root"),
+    ("accel TIPLE wing 6.096", "accel TIPLE wing 9.5", "accel"),  # off the planform's span
 ]
 
 
