@@ -1,7 +1,102 @@
-/* cli.c -- what every subcommand shares: CSV fields, the option loop's messages. */
+/* cli.c -- what every subcommand shares: the option loop and its messages, number
+ * options, table cells and CSV fields (see cli.h). */
 #include "cli.h"
 
 #include <string.h>
+
+#include "sarec_analysis.h"
+#include "sarec_engine.h"
+
+int cli_getopt(cli_cmd *c, int argc, char **argv)
+{
+    if (!c->started) {
+        optind = 0; /* glibc: full re-initialisation, so a second loop starts afresh */
+        opterr = 0;
+        c->started = 1;
+    }
+    int v = getopt_long(argc, argv, c->shortopts ? c->shortopts : "", c->longopts, NULL);
+    if (v == -1)
+        return CLI_END;
+    if (v == 'h') {
+        c->usage(stdout);
+        return CLI_HELP;
+    }
+    if (v == '?' || v == ':' || v <= 0) {
+        cli_refuse(c, argv[optind - 1]);
+        return CLI_BAD;
+    }
+    return v;
+}
+
+int cli_stop_status(int stop) { return stop == CLI_HELP ? 0 : 2; }
+
+/* " (see 'PROG --help')", or the command's own hint, into buf; "" for hint "". */
+static const char *see(const cli_cmd *c, char *buf, size_t len)
+{
+    if (c->hint && !c->hint[0])
+        buf[0] = 0;
+    else if (c->hint)
+        snprintf(buf, len, " (see %s)", c->hint);
+    else
+        snprintf(buf, len, " (see '%s --help')", c->prog);
+    return buf;
+}
+
+void cli_refuse(const cli_cmd *c, const char *arg)
+{
+    char h[256];
+    fprintf(stderr, "%s: %s '%s'%s\n", c->prog, c->what ? c->what : "unknown or incomplete option",
+            arg, see(c, h, sizeof h));
+}
+
+int cli_usage_error(const cli_cmd *c, const char *msg)
+{
+    fprintf(stderr, "%s: %s\n", c->prog, msg);
+    c->usage(stderr);
+    return 2;
+}
+
+int cli_one_plant(const cli_cmd *c, int argc, const char *missing)
+{
+    int n = argc - optind;
+    const char *msg = n > 1 ? "one plant set at a time" : n < 1 ? "no plant set given" : missing;
+    char h[256];
+    if (!msg)
+        return 0;
+    fprintf(stderr, "%s: %s%s\n", c->prog, msg, see(c, h, sizeof h));
+    return 2;
+}
+
+const char *cli_optname(const cli_cmd *c, int val)
+{
+    for (const struct option *o = c->longopts; o->name; o++)
+        if (o->val == val)
+            return o->name;
+    return "?";
+}
+
+int cli_positive(const cli_cmd *c, int val, const char *arg, double *v)
+{
+    if (util_parse_double(arg, v) || *v <= 0) {
+        fprintf(stderr, "%s: --%s wants a positive number, got '%s'\n", c->prog,
+                cli_optname(c, val), arg);
+        return -1;
+    }
+    return 0;
+}
+
+int cli_number(const cli_cmd *c, int val, const char *arg, int sign, double *v)
+{
+    if (util_parse_double(arg, v) || (sign == CLI_POSITIVE ? *v <= 0 : *v < 0))
+        return cli_bad_value(c, val, arg);
+    return 0;
+}
+
+int cli_bad_value(const cli_cmd *c, int val, const char *arg)
+{
+    fprintf(stderr, "%s: invalid value '%s' for --%s\n", c->prog, arg, cli_optname(c, val));
+    return -1;
+}
 
 void cli_csv_field(FILE *f, const char *s, int sep)
 {
@@ -19,4 +114,29 @@ void cli_csv_field(FILE *f, const char *s, int sep)
         fputs(s, f);
     }
     fputc(sep, f);
+}
+
+void cli_table_buffer(void)
+{
+    static char buf[1 << 16];
+    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+}
+
+void cli_table_col(const char *name, const char *what, int csv)
+{
+    char h[300];
+    if (what)
+        snprintf(h, sizeof h, "%s_%s", name, what);
+    else
+        snprintf(h, sizeof h, "%s", name);
+    if (csv)
+        printf(",%s", h);
+    else
+        printf(" %13s", h);
+}
+
+void cli_table_num(double v, int csv)
+{
+    fputc(csv ? ',' : ' ', stdout);
+    an_put_num(stdout, v, csv);
 }

@@ -1,13 +1,81 @@
 /*
- * cli.h -- helpers shared by the sarec subcommands (app/cli/cmd_*.c): one way to print a
- * CSV field and one way to refuse an option.  Nothing here allocates.
+ * cli.h -- what the sarec subcommands (app/cli/cmd_*.c) share: one option loop that
+ * answers --help and refuses what it does not know, the number options and the usage
+ * error built on it, table cells and CSV fields.
+ *
+ * Messages go to stderr, each one line starting with the command ("sarec psd: ..."); the
+ * usage text and tables to stdout.  Nothing here allocates; a cli_cmd holds pointers to
+ * what the command owns (usually static tables and string literals).
  */
 #ifndef SAREC_CLI_H
 #define SAREC_CLI_H
 
+#include <getopt.h>
 #include <stdio.h>
+
+/* One subcommand as its option loop sees it. */
+typedef struct cli_cmd {
+    const char *prog;              /* "sarec psd": the start of every message */
+    const char *shortopts;         /* getopt_long's optstring; NULL: long options only */
+    const struct option *longopts; /* each with flag NULL and val > 0; val 'h' is --help */
+    void (*usage)(FILE *f);        /* the --help text */
+    const char *hint;              /* the refusal's "(see HINT)": NULL "'PROG --help'",
+                                      "" no parenthesis */
+    const char *what;              /* the refusal's words, NULL "unknown or incomplete option" */
+    int started;                   /* cli_getopt's own: 0 before the first call */
+} cli_cmd;
+
+/* What cli_getopt returns besides an option's val. */
+enum {
+    CLI_END = 0,   /* no more options: optind is the index of the first operand */
+    CLI_HELP = -1, /* --help: the usage was printed on stdout; exit status 0 */
+    CLI_BAD = -2   /* an unknown option, or one without its value: refused; exit status 2 */
+};
+
+/* The next option of argv (getopt_long, restarted on the first call of a cli_cmd, its own
+ * messages off): the val of one of the command's options, with optarg set, or CLI_END,
+ * CLI_HELP (after the usage on stdout), CLI_BAD (after cli_refuse). */
+int cli_getopt(cli_cmd *c, int argc, char **argv);
+
+/* The exit status for a loop that stopped at CLI_HELP (0) or CLI_BAD (2). */
+int cli_stop_status(int stop);
+
+/* "PROG: unknown or incomplete option 'ARG' (see 'PROG --help')" on stderr (the words and
+ * the hint as the cli_cmd says). */
+void cli_refuse(const cli_cmd *c, const char *arg);
+
+/* "PROG: MSG" and then the usage, both on stderr.  Returns 2, the exit status. */
+int cli_usage_error(const cli_cmd *c, const char *msg);
+
+/* The operand of a command on one plant set (flutter, rootlocus, stability, sigma): 0
+ * when argv[optind..argc) is one word and missing (a required option not given) is NULL;
+ * else 2 after "PROG: one plant set at a time", "no plant set given" or missing, with
+ * the hint as the refusal has it. */
+int cli_one_plant(const cli_cmd *c, int argc, const char *missing);
+
+/* The long name of the command's option val ("mach"), or "?". */
+const char *cli_optname(const cli_cmd *c, int val);
+
+/* Number options: arg (the value of the command's option val) as a finite number into *v.
+ * cli_positive wants it > 0 and refuses with "PROG: --NAME wants a positive number, got
+ * 'ARG'"; cli_number wants it > 0 (CLI_POSITIVE) or >= 0 (CLI_NONNEGATIVE) and refuses
+ * with cli_bad_value.  0, or -1 after the message on stderr. */
+enum { CLI_POSITIVE, CLI_NONNEGATIVE };
+int cli_positive(const cli_cmd *c, int val, const char *arg, double *v);
+int cli_number(const cli_cmd *c, int val, const char *arg, int sign, double *v);
+
+/* "PROG: invalid value 'ARG' for --NAME" on stderr; returns -1. */
+int cli_bad_value(const cli_cmd *c, int val, const char *arg);
 
 /* Print one CSV field (RFC 4180 quoting) followed by sep (',' or '\n'). */
 void cli_csv_field(FILE *f, const char *s, int sep);
+
+/* Table output on stdout, as a text table (columns 13 wide) or CSV:
+ * cli_table_buffer  fully buffers stdout (64 KiB) for a long table;
+ * cli_table_col     the header of column NAME_WHAT (what NULL: NAME) after the first;
+ * cli_table_num     a number cell after the first (an_put_num: %.17g or %13.6g). */
+void cli_table_buffer(void);
+void cli_table_col(const char *name, const char *what, int csv);
+void cli_table_num(double v, int csv);
 
 #endif

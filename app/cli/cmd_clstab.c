@@ -109,11 +109,82 @@ static int bisect_q(cl_open *o, double mach, int law, double a, double b, double
     return 0;
 }
 
-static int check_rate(const char *prog, const char *s, double *rate)
+/* The options of stability and sigma (each table holds its own). */
+typedef struct cl_args {
+    const char *law, *popts; /* --law, --plant-options */
+    double mach, rate, h;    /* --mach, --rate (Hz), and the step h = 1 / rate (s) */
+    int have_mach, csv;
+    double q0, q1, dq;       /* stability: --q-from, --q-to, --q-step (psf) */
+    int have_q0, have_q1, have_dq, refine, roots;
+    double q, fmin, fmax, np; /* sigma: --q (psf), --fmin, --fmax (Hz), --points */
+    int have_q, at;          /* sigma: --q given; --at: CLS_AT_CONTROLS or CLS_AT_SENSORS */
+} cl_args;
+
+/* One option of stability or sigma into a; 0, or -1 after the message. */
+static int cl_option(const cli_cmd *cmd, int c, const char *arg, cl_args *a)
 {
-    if (util_parse_double(s, rate) || *rate <= 0) {
-        fprintf(stderr, "%s: --rate wants a positive number, got '%s'\n", prog, s);
-        return -1;
+    switch (c) {
+    case 'l': a->law = arg; return 0;
+    case 'P': a->popts = arg; return 0;
+    case 'c': a->csv = 1; return 0;
+    case 'n': a->refine = 0; return 0;
+    case 'R': a->roots = 1; return 0;
+    case 'r': return cli_positive(cmd, c, arg, &a->rate);
+    case 'm': a->have_mach = 1; return cli_number(cmd, c, arg, CLI_POSITIVE, &a->mach);
+    case 'a': a->have_q0 = 1; return cli_number(cmd, c, arg, CLI_NONNEGATIVE, &a->q0);
+    case 'b': a->have_q1 = 1; return cli_number(cmd, c, arg, CLI_NONNEGATIVE, &a->q1);
+    case 's': a->have_dq = 1; return cli_number(cmd, c, arg, CLI_POSITIVE, &a->dq);
+    case 'q': a->have_q = 1; return cli_number(cmd, c, arg, CLI_NONNEGATIVE, &a->q);
+    case 'f': return cli_number(cmd, c, arg, CLI_POSITIVE, &a->fmin);
+    case 'F': return cli_number(cmd, c, arg, CLI_POSITIVE, &a->fmax);
+    case 'N':
+        if (cli_number(cmd, c, arg, CLI_POSITIVE, &a->np))
+            return -1;
+        if (a->np < 2 || a->np > 1e6 || a->np != floor(a->np))
+            return cli_bad_value(cmd, c, arg);
+        return 0;
+    case 'A':
+        if (!strcmp(arg, "controls"))
+            a->at = CLS_AT_CONTROLS;
+        else if (!strcmp(arg, "sensors"))
+            a->at = CLS_AT_SENSORS;
+        else {
+            fprintf(stderr, "%s: --at is controls or sensors, got '%s'\n", cmd->prog, arg);
+            return -1;
+        }
+        return 0;
+    }
+    return 0;
+}
+
+/* The options of cmd into a, then its one plant set (optind) and --law; -1 to go on, else
+ * the exit status.  q: sigma's --q is required. */
+static int parse_cl_args(cli_cmd *cmd, int argc, char **argv, int q, cl_args *a)
+{
+    *a = (cl_args){.rate = 1000, .refine = 1, .fmin = 0.1, .fmax = 100, .np = 400,
+                   .at = CLS_AT_CONTROLS};
+    int c;
+    while ((c = cli_getopt(cmd, argc, argv)) > 0)
+        if (cl_option(cmd, c, optarg, a))
+            return 2;
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    a->h = 1.0 / a->rate;
+    const char *missing = !a->law ? "--law FILE is required"
+                          : !q && !a->have_mach ? "--mach M is required"
+                          : q && !(a->have_mach && a->have_q) ? "--mach M and --q Q are required"
+                                                               : NULL;
+    return cli_one_plant(cmd, argc, missing) ? 2 : -1;
+}
+
+/* cl_setup for the command on plant at step a->h; 0, or 1 after the message. */
+static int cl_start(cl_open *o, const cl_args *a, const char *plant, const char *prog)
+{
+    char err[UTIL_ERRLEN];
+    if (cl_setup(o, plant, a->popts, a->law, a->h, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", prog, err);
+        cl_close(o);
+        return 1;
     }
     return 0;
 }
@@ -156,13 +227,11 @@ static void csv_opt(int have, double v)
         printf(",");
 }
 
-/* --roots: every closed-loop root at each q; frees q and closes o. */
-static int print_roots(cl_open *o, double mach, double *q, size_t nq, const char *prog,
-                       const char *law)
+/* --roots: every closed-loop root at each q. */
+static int print_roots(cl_open *o, double mach, const double *q, size_t nq, const char *prog)
 {
     char err[UTIL_ERRLEN];
     int rc = 0;
-    (void)law;
     printf("q_psf,index,z_re,z_im,s_re,s_im,freq_hz,zeta\n");
     for (size_t k = 0; k < nq && !rc; k++) {
         cls_sys sys;
@@ -192,9 +261,166 @@ static int print_roots(cl_open *o, double mach, double *q, size_t nq, const char
         fflush(stdout);
         fprintf(stderr, "%s: %s\n", prog, err);
     }
-    free(q);
-    cl_close(o);
     return rc ? 1 : 0;
+}
+
+/* The q points of the sweep (psf, malloc'd): --q-from..--q-to by --q-step, else the
+ * plant's q grid; NULL when out of memory. */
+static double *q_points(const cl_args *a, const cl_open *o, size_t *nq)
+{
+    double *q;
+    if (a->have_q0) {
+        *nq = (size_t)floor((a->q1 - a->q0) / a->dq + 1e-9) + 1;
+        q = malloc(*nq * sizeof *q);
+        for (size_t k = 0; q && k < *nq; k++)
+            q[k] = a->q0 + (double)k * a->dq;
+    } else {
+        *nq = o->set.info.n_q;
+        q = malloc(*nq * sizeof *q);
+        if (q)
+            memcpy(q, o->set.info.q_psf, *nq * sizeof *q);
+    }
+    return q;
+}
+
+/* The table's head: CSV columns, or the plant set, the law and the column titles. */
+static void print_head(const cl_open *o, const cl_args *a)
+{
+    if (a->csv) {
+        printf("q_psf,stable,min_damping,freq_hz,gain_margin_db,phase_margin_deg,gm_freq_hz,"
+               "pm_freq_hz,ol_stable,ol_min_damping,ol_freq_hz,rho\n");
+        return;
+    }
+    printf("plant set  %s (%s), Mach %g\n", o->set.info.name ? o->set.info.name : "",
+           o->set.source, a->mach);
+    printf("law        %s (%s): %zu sensors, %zu controls, %zu states; rate %g Hz\n",
+           o->law.info.name ? o->law.info.name : a->law, o->law.source, o->plan.ny, o->plan.nu,
+           o->plan.nz, a->rate);
+    printf("\n%9s %6s %11s %9s %9s %9s %9s %9s   %6s %11s %9s\n", "q psf", "stable",
+           "min zeta", "freq Hz", "GM dB", "PM deg", "GM Hz", "PM Hz", "open", "min zeta",
+           "freq Hz");
+}
+
+/* At q (psf): the closed-loop roots r, the margins mg of a SISO law (none of a MIMO one)
+ * and the roots ro of the plant alone. */
+static int stability_at(cl_open *o, const cl_args *a, double q, cls_roots *r, cls_margins *mg,
+                        cls_roots *ro, char *err, size_t errlen)
+{
+    cls_sys sys;
+    if (roots_at(o, a->mach, q, 1, r, &sys, err, errlen))
+        return -1;
+    *mg = (cls_margins){0};
+    if (o->plan.nu == 1) {
+        cls_frf f;
+        if (cls_frf_make(&f, &sys, CLS_AT_CONTROLS, err, errlen)) {
+            cls_sys_free(&sys);
+            return -1;
+        }
+        cls_margins_compute(&f, 0.1, 0.4999 / a->h, 1500, mg);
+        cls_frf_free(&f);
+    }
+    cls_sys_free(&sys);
+    return roots_at(o, a->mach, q, 0, ro, NULL, err, errlen);
+}
+
+/* Where stability is lost along q, for the closed loop or for the plant alone. */
+typedef struct boundary {
+    double q;      /* psf; NAN while not found */
+    double prev_z; /* least damping at the previous q */
+    int prev_st;   /* stable at the previous q (-1 before the first) */
+    int ever;      /* stable at some q */
+} boundary;
+
+/* Follow b to q[k] with the roots r there (law: 1 closed loop, 0 the plant alone): the
+ * first loss of stability is interpolated on the damping, then bisected with --refine. */
+static int track(boundary *b, cl_open *o, const cl_args *a, int law, const double *q,
+                 size_t k, const cls_roots *r, char *err, size_t errlen)
+{
+    if (isnan(b->q) && b->prev_st == 1 && !r->stable) {
+        b->q = q[k - 1] + (q[k] - q[k - 1]) * b->prev_z / (b->prev_z - r->min_zeta);
+        if (!(b->q >= q[k - 1] && b->q <= q[k]))
+            b->q = q[k];
+        if (a->refine && bisect_q(o, a->mach, law, q[k - 1], q[k], 0.01, &b->q, err, errlen))
+            return -1;
+    }
+    b->prev_st = r->stable;
+    b->ever |= r->stable;
+    b->prev_z = r->min_zeta;
+    return 0;
+}
+
+/* One row of the table at q (psf). */
+static void print_row(const cl_args *a, double q, const cls_roots *r, const cls_margins *mg,
+                      const cls_roots *ro)
+{
+    if (a->csv) {
+        printf("%.10g,%d,%.12g,%.12g,", q, r->stable, r->min_zeta, r->freq_hz);
+        csv_opt(mg->have_gm, mg->gm_db);
+        csv_opt(mg->have_pm, mg->pm_deg);
+        csv_opt(mg->have_gm, mg->gm_hz);
+        csv_opt(mg->have_pm, mg->pm_hz);
+        printf("%d,%.12g,%.12g,%.15g\n", ro->stable, ro->min_zeta, ro->freq_hz, r->rho);
+        return;
+    }
+    char gm[4][16] = {"-", "-", "-", "-"};
+    if (mg->have_gm) {
+        snprintf(gm[0], sizeof gm[0], "%.2f", mg->gm_db);
+        snprintf(gm[2], sizeof gm[2], "%.3f", mg->gm_hz);
+    }
+    if (mg->have_pm) {
+        snprintf(gm[1], sizeof gm[1], "%.1f", mg->pm_deg);
+        snprintf(gm[3], sizeof gm[3], "%.3f", mg->pm_hz);
+    }
+    printf("%9.3f %6s %11.5f %9.3f %9s %9s %9s %9s   %6s %11.5f %9.3f\n", q,
+           r->stable ? "yes" : "NO", r->min_zeta, r->freq_hz, gm[0], gm[1], gm[2], gm[3],
+           ro->stable ? "yes" : "NO", ro->min_zeta, ro->freq_hz);
+}
+
+/* The flutter q of the closed loop (b[0]) and of the plant alone (b[1]) over q[0..nq),
+ * on stdout after the table (on stderr after CSV). */
+static void print_boundaries(const boundary *b, const cl_args *a, const double *q, size_t nq,
+                             const char *prog)
+{
+    FILE *sf = a->csv ? stderr : stdout;
+    if (!a->csv)
+        printf("\n");
+    const char *how = a->refine ? "bisection to 0.01 psf" : "interpolated on the damping";
+    for (int l = 0; l < 2; l++) {
+        const char *what = l ? "open-loop  " : "closed-loop";
+        if (!isnan(b[l].q))
+            fprintf(sf, "%s: %s flutter q %.3f psf (%s)\n", prog, what, b[l].q, how);
+        else if (!b[l].ever)
+            fprintf(sf, "%s: %s unstable at every q in %g..%g psf\n", prog, what, q[0],
+                    q[nq - 1]);
+        else
+            fprintf(sf, "%s: %s no loss of stability in q %g..%g psf\n", prog, what, q[0],
+                    q[nq - 1]);
+    }
+    if (!isnan(b[0].q) && !isnan(b[1].q))
+        fprintf(sf, "%s: closed/open flutter q ratio %.4f\n", prog, b[0].q / b[1].q);
+}
+
+/* The table over q[0..nq) and the boundaries; the exit status. */
+static int stability_sweep(cl_open *o, const cl_args *a, const double *q, size_t nq,
+                           const char *prog)
+{
+    boundary b[2] = {{NAN, 0, -1, 0}, {NAN, 0, -1, 0}}; /* closed loop, plant alone */
+    char err[UTIL_ERRLEN];
+    print_head(o, a);
+    for (size_t k = 0; k < nq; k++) {
+        cls_roots r, ro;
+        cls_margins mg;
+        if (stability_at(o, a, q[k], &r, &mg, &ro, err, sizeof err) ||
+            track(&b[0], o, a, 1, q, k, &r, err, sizeof err) ||
+            track(&b[1], o, a, 0, q, k, &ro, err, sizeof err)) {
+            fflush(stdout);
+            fprintf(stderr, "%s: %s\n", prog, err);
+            return 1;
+        }
+        print_row(a, q[k], &r, &mg, &ro);
+    }
+    print_boundaries(b, a, q, nq, prog);
+    return 0;
 }
 
 int cmd_stability(int argc, char **argv)
@@ -207,180 +433,34 @@ int cmd_stability(int argc, char **argv)
         {"roots", no_argument, 0, 'R'},
         {"plant-options", required_argument, 0, 'P'}, {"help", no_argument, 0, 'h'},
         {0, 0, 0, 0}};
-    const char *prog = "sarec stability", *law = NULL, *popts = NULL;
-    double mach = 0, q0 = 0, q1 = 0, dq = 0, rate = 1000;
-    int have_mach = 0, have_q0 = 0, have_q1 = 0, have_dq = 0, csv = 0, refine = 1, roots = 0, c;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        double *dst = c == 'm' ? &mach : c == 'a' ? &q0 : c == 'b' ? &q1 : c == 's' ? &dq : NULL;
-        switch (c) {
-        case 'l': law = optarg; break;
-        case 'm': case 'a': case 'b': case 's':
-            if (util_parse_double(optarg, dst) || (c == 'm' && mach <= 0) || (c == 's' && dq <= 0) ||
-                ((c == 'a' || c == 'b') && *dst < 0)) {
-                fprintf(stderr, "%s: invalid value '%s' for --%s\n", prog, optarg,
-                        c == 'm' ? "mach" : c == 'a' ? "q-from" : c == 'b' ? "q-to" : "q-step");
-                return 2;
-            }
-            have_mach |= c == 'm';
-            have_q0 |= c == 'a';
-            have_q1 |= c == 'b';
-            have_dq |= c == 's';
-            break;
-        case 'r':
-            if (check_rate(prog, optarg, &rate))
-                return 2;
-            break;
-        case 'c': csv = 1; break;
-        case 'n': refine = 0; break;
-        case 'R': roots = 1; break;
-        case 'P': popts = optarg; break;
-        case 'h': stability_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (see --help)\n", prog,
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (argc - optind != 1 || !law || !have_mach) {
-        fprintf(stderr, "%s: %s (see --help)\n", prog,
-                argc - optind > 1 ? "one plant set at a time"
-                : argc - optind   ? (!law ? "--law FILE is required" : "--mach M is required")
-                                  : "no plant set given");
-        return 2;
-    }
-    if ((have_q0 || have_q1 || have_dq) && !(have_q0 && have_q1 && have_dq)) {
+    cli_cmd cmd = {.prog = "sarec stability", .longopts = opts, .usage = stability_usage,
+                   .hint = "--help"};
+    const char *prog = cmd.prog;
+    cl_args a;
+    int rc = parse_cl_args(&cmd, argc, argv, 0, &a);
+    if (rc >= 0)
+        return rc;
+    if ((a.have_q0 || a.have_q1 || a.have_dq) && !(a.have_q0 && a.have_q1 && a.have_dq)) {
         fprintf(stderr, "%s: give --q-from, --q-to and --q-step together\n", prog);
         return 2;
     }
-    if (have_q0 && q1 < q0) {
-        fprintf(stderr, "%s: --q-to %g is below --q-from %g\n", prog, q1, q0);
+    if (a.have_q0 && a.q1 < a.q0) {
+        fprintf(stderr, "%s: --q-to %g is below --q-from %g\n", prog, a.q1, a.q0);
         return 2;
     }
     cl_open o;
-    char err[UTIL_ERRLEN];
-    double h = 1.0 / rate;
-    if (cl_setup(&o, argv[optind], popts, law, h, err, sizeof err)) {
-        fprintf(stderr, "%s: %s\n", prog, err);
-        cl_close(&o);
+    if (cl_start(&o, &a, argv[optind], prog))
         return 1;
-    }
-    /* the q points */
     size_t nq;
-    double *q;
-    if (have_q0) {
-        nq = (size_t)floor((q1 - q0) / dq + 1e-9) + 1;
-        q = malloc(nq * sizeof *q);
-        for (size_t k = 0; q && k < nq; k++)
-            q[k] = q0 + (double)k * dq;
-    } else {
-        nq = o.set.info.n_q;
-        q = malloc(nq * sizeof *q);
-        if (q)
-            memcpy(q, o.set.info.q_psf, nq * sizeof *q);
-    }
+    double *q = q_points(&a, &o, &nq);
     if (!q) {
         fprintf(stderr, "%s: out of memory\n", prog);
-        cl_close(&o);
-        return 1;
+        rc = 1;
+    } else if (a.roots) {
+        rc = print_roots(&o, a.mach, q, nq, prog);
+    } else {
+        rc = stability_sweep(&o, &a, q, nq, prog);
     }
-    int siso = o.plan.nu == 1, rc = 1;
-    const char *lname = o.law.info.name ? o.law.info.name : law;
-    if (roots)
-        return print_roots(&o, mach, q, nq, prog, law);
-    if (csv)
-        printf("q_psf,stable,min_damping,freq_hz,gain_margin_db,phase_margin_deg,gm_freq_hz,"
-               "pm_freq_hz,ol_stable,ol_min_damping,ol_freq_hz,rho\n");
-    else {
-        printf("plant set  %s (%s), Mach %g\n", o.set.info.name ? o.set.info.name : "",
-               o.set.source, mach);
-        printf("law        %s (%s): %zu sensors, %zu controls, %zu states; rate %g Hz\n", lname,
-               o.law.source, o.plan.ny, o.plan.nu, o.plan.nz, rate);
-        printf("\n%9s %6s %11s %9s %9s %9s %9s %9s   %6s %11s %9s\n", "q psf", "stable",
-               "min zeta", "freq Hz", "GM dB", "PM deg", "GM Hz", "PM Hz", "open", "min zeta",
-               "freq Hz");
-    }
-    /* boundaries: [0] closed loop, [1] open loop */
-    double bq[2] = {NAN, NAN}, prev_z[2] = {0, 0};
-    int prev_st[2] = {-1, -1}, ever[2] = {0, 0};
-    for (size_t k = 0; k < nq; k++) {
-        cls_roots r, ro;
-        cls_sys sys;
-        if (roots_at(&o, mach, q[k], 1, &r, &sys, err, sizeof err))
-            goto fail;
-        cls_margins mg = {0};
-        if (siso) {
-            cls_frf f;
-            if (cls_frf_make(&f, &sys, CLS_AT_CONTROLS, err, sizeof err)) {
-                cls_sys_free(&sys);
-                goto fail;
-            }
-            cls_margins_compute(&f, 0.1, 0.4999 / h, 1500, &mg);
-            cls_frf_free(&f);
-        }
-        cls_sys_free(&sys);
-        if (roots_at(&o, mach, q[k], 0, &ro, NULL, err, sizeof err))
-            goto fail;
-        const cls_roots *rr[2] = {&r, &ro};
-        for (int l = 0; l < 2; l++) {
-            if (isnan(bq[l]) && prev_st[l] == 1 && !rr[l]->stable) {
-                bq[l] = q[k - 1] + (q[k] - q[k - 1]) * prev_z[l] / (prev_z[l] - rr[l]->min_zeta);
-                if (!(bq[l] >= q[k - 1] && bq[l] <= q[k]))
-                    bq[l] = q[k];
-                if (refine && bisect_q(&o, mach, l == 0, q[k - 1], q[k], 0.01, &bq[l], err,
-                                       sizeof err))
-                    goto fail;
-            }
-            prev_st[l] = rr[l]->stable;
-            ever[l] |= rr[l]->stable;
-            prev_z[l] = rr[l]->min_zeta;
-        }
-        if (csv) {
-            printf("%.10g,%d,%.12g,%.12g,", q[k], r.stable, r.min_zeta, r.freq_hz);
-            csv_opt(mg.have_gm, mg.gm_db);
-            csv_opt(mg.have_pm, mg.pm_deg);
-            csv_opt(mg.have_gm, mg.gm_hz);
-            csv_opt(mg.have_pm, mg.pm_hz);
-            printf("%d,%.12g,%.12g,%.15g\n", ro.stable, ro.min_zeta, ro.freq_hz, r.rho);
-        } else {
-            char gm[4][16] = {"-", "-", "-", "-"};
-            if (mg.have_gm) {
-                snprintf(gm[0], sizeof gm[0], "%.2f", mg.gm_db);
-                snprintf(gm[2], sizeof gm[2], "%.3f", mg.gm_hz);
-            }
-            if (mg.have_pm) {
-                snprintf(gm[1], sizeof gm[1], "%.1f", mg.pm_deg);
-                snprintf(gm[3], sizeof gm[3], "%.3f", mg.pm_hz);
-            }
-            printf("%9.3f %6s %11.5f %9.3f %9s %9s %9s %9s   %6s %11.5f %9.3f\n", q[k],
-                   r.stable ? "yes" : "NO", r.min_zeta, r.freq_hz, gm[0], gm[1], gm[2], gm[3],
-                   ro.stable ? "yes" : "NO", ro.min_zeta, ro.freq_hz);
-        }
-    }
-    FILE *sf = csv ? stderr : stdout;
-    if (!csv)
-        printf("\n");
-    const char *how = refine ? "bisection to 0.01 psf" : "interpolated on the damping";
-    for (int l = 0; l < 2; l++) {
-        const char *what = l ? "open-loop  " : "closed-loop";
-        if (!isnan(bq[l]))
-            fprintf(sf, "%s: %s flutter q %.3f psf (%s)\n", prog, what, bq[l], how);
-        else if (!ever[l])
-            fprintf(sf, "%s: %s unstable at every q in %g..%g psf\n", prog, what, q[0],
-                    q[nq - 1]);
-        else
-            fprintf(sf, "%s: %s no loss of stability in q %g..%g psf\n", prog, what, q[0],
-                    q[nq - 1]);
-    }
-    if (!isnan(bq[0]) && !isnan(bq[1]))
-        fprintf(sf, "%s: closed/open flutter q ratio %.4f\n", prog, bq[0] / bq[1]);
-    rc = 0;
-    goto done;
-fail:
-    fflush(stdout);
-    fprintf(stderr, "%s: %s\n", prog, err);
-done:
     free(q);
     cl_close(&o);
     return rc;
@@ -411,103 +491,34 @@ static void sigma_usage(FILE *f)
             "  --plant-options STR   option string for a plant plugin\n");
 }
 
-int cmd_sigma(int argc, char **argv)
+/* The singular values of I + L over the log-spaced frequencies, then the smallest
+ * sigma_min; the exit status. */
+static int sigma_sweep(cl_open *o, const cl_args *a, const char *prog)
 {
-    static const struct option opts[] = {
-        {"law", required_argument, 0, 'l'},   {"mach", required_argument, 0, 'm'},
-        {"q", required_argument, 0, 'q'},     {"at", required_argument, 0, 'A'},
-        {"fmin", required_argument, 0, 'a'},  {"fmax", required_argument, 0, 'b'},
-        {"points", required_argument, 0, 'N'}, {"rate", required_argument, 0, 'r'},
-        {"csv", no_argument, 0, 'c'},         {"plant-options", required_argument, 0, 'P'},
-        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
-    const char *prog = "sarec sigma", *law = NULL, *popts = NULL;
-    double mach = 0, qq = 0, fmin = 0.1, fmax = 100, rate = 1000, np = 400;
-    int have_mach = 0, have_q = 0, csv = 0, at = CLS_AT_CONTROLS, c;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        double *dst = c == 'm' ? &mach : c == 'q' ? &qq : c == 'a' ? &fmin : c == 'b' ? &fmax
-                    : c == 'N' ? &np : NULL;
-        switch (c) {
-        case 'l': law = optarg; break;
-        case 'm': case 'q': case 'a': case 'b': case 'N':
-            if (util_parse_double(optarg, dst) || (c == 'q' ? *dst < 0 : *dst <= 0) ||
-                (c == 'N' && (np < 2 || np > 1e6 || np != floor(np)))) {
-                fprintf(stderr, "%s: invalid value '%s' for --%s\n", prog, optarg,
-                        c == 'm' ? "mach" : c == 'q' ? "q" : c == 'a' ? "fmin" : c == 'b' ? "fmax"
-                                                                                        : "points");
-                return 2;
-            }
-            have_mach |= c == 'm';
-            have_q |= c == 'q';
-            break;
-        case 'A':
-            if (!strcmp(optarg, "controls"))
-                at = CLS_AT_CONTROLS;
-            else if (!strcmp(optarg, "sensors"))
-                at = CLS_AT_SENSORS;
-            else {
-                fprintf(stderr, "%s: --at is controls or sensors, got '%s'\n", prog, optarg);
-                return 2;
-            }
-            break;
-        case 'r':
-            if (check_rate(prog, optarg, &rate))
-                return 2;
-            break;
-        case 'c': csv = 1; break;
-        case 'P': popts = optarg; break;
-        case 'h': sigma_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (see --help)\n", prog,
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (argc - optind != 1 || !law || !have_mach || !have_q) {
-        fprintf(stderr, "%s: %s (see --help)\n", prog,
-                argc - optind > 1 ? "one plant set at a time"
-                : !(argc - optind) ? "no plant set given"
-                : !law             ? "--law FILE is required"
-                                   : "--mach M and --q Q are required");
-        return 2;
-    }
-    double h = 1.0 / rate;
-    if (!(fmax > fmin) || fmax >= 0.5 / h) {
-        fprintf(stderr, "%s: want 0 < --fmin < --fmax < the Nyquist frequency %g Hz\n", prog,
-                0.5 / h);
-        return 2;
-    }
-    cl_open o;
     char err[UTIL_ERRLEN];
-    if (cl_setup(&o, argv[optind], popts, law, h, err, sizeof err)) {
-        fprintf(stderr, "%s: %s\n", prog, err);
-        cl_close(&o);
-        return 1;
-    }
     int rc = 1;
     cls_sys sys = {0};
     cls_frf f = {0};
-    size_t k = at == CLS_AT_SENSORS ? o.plan.ny : o.plan.nu, n = (size_t)np;
+    size_t k = a->at == CLS_AT_SENSORS ? o->plan.ny : o->plan.nu, n = (size_t)a->np;
     double complex *L = malloc(k * k * sizeof *L);
     if (!L) {
         util_err(err, sizeof err, "out of memory");
         goto fail;
     }
-    if (ps_model_at(&o.set, mach, qq, &o.md, err, sizeof err) ||
-        cls_build(&o.plan, &o.md, &sys, err, sizeof err) ||
-        cls_frf_make(&f, &sys, at, err, sizeof err))
+    if (ps_model_at(&o->set, a->mach, a->q, &o->md, err, sizeof err) ||
+        cls_build(&o->plan, &o->md, &sys, err, sizeof err) ||
+        cls_frf_make(&f, &sys, a->at, err, sizeof err))
         goto fail;
-    if (csv)
+    if (a->csv)
         printf("freq_hz,sigma_min,sigma_max\n");
     else
         printf("%s at Mach %g, q %g psf; loop broken at the %s (%zu x %zu)\n\n%12s %14s %14s\n",
-               o.law.info.name ? o.law.info.name : law, mach, qq,
-               at == CLS_AT_SENSORS ? "sensors" : "controls", k, k, "freq Hz", "sigma_min",
+               o->law.info.name ? o->law.info.name : a->law, a->mach, a->q,
+               a->at == CLS_AT_SENSORS ? "sensors" : "controls", k, k, "freq Hz", "sigma_min",
                "sigma_max");
     double best = HUGE_VAL, best_f = 0;
     for (size_t i = 0; i < n; i++) {
-        double fr = fmin * pow(fmax / fmin, (double)i / (double)(n - 1)), smin, smax;
+        double fr = a->fmin * pow(a->fmax / a->fmin, (double)i / (double)(n - 1)), smin, smax;
         cls_frf_eval(&f, fr, L);
         if (cls_sigma(k, L, &smin, &smax, err, sizeof err))
             goto fail;
@@ -515,13 +526,13 @@ int cmd_sigma(int argc, char **argv)
             best = smin;
             best_f = fr;
         }
-        if (csv)
+        if (a->csv)
             printf("%.12g,%.15g,%.15g\n", fr, smin, smax);
         else
             printf("%12.4f %14.6g %14.6g\n", fr, smin, smax);
     }
-    fprintf(csv ? stderr : stdout, "%s%s: smallest sigma_min %.6g at %.4f Hz\n", csv ? "" : "\n",
-            prog, best, best_f);
+    fprintf(a->csv ? stderr : stdout, "%s%s: smallest sigma_min %.6g at %.4f Hz\n",
+            a->csv ? "" : "\n", prog, best, best_f);
     rc = 0;
     goto done;
 fail:
@@ -531,6 +542,33 @@ done:
     free(L);
     cls_frf_free(&f);
     cls_sys_free(&sys);
+    return rc;
+}
+
+int cmd_sigma(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"law", required_argument, 0, 'l'},   {"mach", required_argument, 0, 'm'},
+        {"q", required_argument, 0, 'q'},     {"at", required_argument, 0, 'A'},
+        {"fmin", required_argument, 0, 'f'},  {"fmax", required_argument, 0, 'F'},
+        {"points", required_argument, 0, 'N'}, {"rate", required_argument, 0, 'r'},
+        {"csv", no_argument, 0, 'c'},         {"plant-options", required_argument, 0, 'P'},
+        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
+    cli_cmd cmd = {.prog = "sarec sigma", .longopts = opts, .usage = sigma_usage,
+                   .hint = "--help"};
+    cl_args a;
+    int rc = parse_cl_args(&cmd, argc, argv, 1, &a);
+    if (rc >= 0)
+        return rc;
+    if (!(a.fmax > a.fmin) || a.fmax >= 0.5 / a.h) {
+        fprintf(stderr, "%s: want 0 < --fmin < --fmax < the Nyquist frequency %g Hz\n",
+                cmd.prog, 0.5 / a.h);
+        return 2;
+    }
+    cl_open o;
+    if (cl_start(&o, &a, argv[optind], cmd.prog))
+        return 1;
+    rc = sigma_sweep(&o, &a, cmd.prog);
     cl_close(&o);
     return rc;
 }

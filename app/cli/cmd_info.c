@@ -156,27 +156,20 @@ int cmd_info(int argc, char **argv)
                                          {"plant-options", required_argument, 0, 'P'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
+    cli_cmd cmd = {.prog = "sarec info", .longopts = opts, .usage = info_usage};
     int csv = 0, hash = 0, c, rc = 0;
     const char *options = NULL;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    while ((c = cli_getopt(&cmd, argc, argv)) > 0) {
         switch (c) {
         case 'c': csv = 1; break;
         case 'S': hash = 1; break;
         case 'P': options = optarg; break;
-        case 'h': info_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "sarec info: unknown or incomplete option '%s' (see 'sarec info --help')\n",
-                    argv[optind - 1]);
-            return 2;
         }
     }
-    if (optind >= argc) {
-        fprintf(stderr, "sarec info: no FILE given\n");
-        info_usage(stderr);
-        return 2;
-    }
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    if (optind >= argc)
+        return cli_usage_error(&cmd, "no FILE given");
     for (int i = optind; i < argc; i++) {
         const char *path = argv[i];
         char err[UTIL_ERRLEN];

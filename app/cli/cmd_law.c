@@ -92,13 +92,15 @@ static void show_usage(FILE *f)
             "                        the one installed standard all its channels fit)\n");
 }
 
-/* Parse a positive finite rate in Hz. */
-static int parse_rate(const char *s, double *hz)
+/* --rate HZ of `sarec law pack` and `show`: a positive number into *hz; 0, or -1 after
+ * the message on stderr. */
+static int rate_option(const cli_cmd *c, const char *arg, double *hz)
 {
-    char *end;
-    errno = 0;
-    *hz = strtod(s, &end);
-    return (end == s || *end || errno || !isfinite(*hz) || !(*hz > 0)) ? -1 : 0;
+    if (util_parse_double(arg, hz) || *hz <= 0) {
+        fprintf(stderr, "%s: --rate '%s': expected a positive number of Hz\n", c->prog, arg);
+        return -1;
+    }
+    return 0;
 }
 
 /* `sarec law pack`. */
@@ -121,33 +123,24 @@ static int law_pack(int argc, char **argv)
     std_table st;
     law_std ls;
 
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "o:", opts, NULL)) != -1) {
+    cli_cmd cmd = {.prog = "sarec law pack", .shortopts = "o:", .longopts = opts,
+                   .usage = pack_usage};
+    while ((c = cli_getopt(&cmd, argc, argv)) > 0) {
         switch (c) {
         case 'o': out = optarg; break;
         case 'f': force = 1; break;
         case 'b': binary = 1; break;
         case 'r':
-            if (parse_rate(optarg, &hz)) {
-                fprintf(stderr, "sarec law pack: --rate '%s': expected a positive number of "
-                        "Hz\n", optarg);
+            if (rate_option(&cmd, optarg, &hz))
                 return 2;
-            }
             break;
-        case 'h': pack_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "sarec law pack: unknown or incomplete option '%s' (see 'sarec law "
-                    "pack --help')\n", argv[optind - 1]);
-            return 2;
         }
     }
-    if (optind != argc - 1) {
-        fprintf(stderr, "sarec law pack: %s\n", optind >= argc ? "no TEXT file given"
-                                                             : "more than one TEXT file given");
-        pack_usage(stderr);
-        return 2;
-    }
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    if (optind != argc - 1)
+        return cli_usage_error(&cmd, optind >= argc ? "no TEXT file given"
+                                                    : "more than one TEXT file given");
     memset(&st, 0, sizeof st);
     if (!(l = calloc(1, sizeof *l))) {
         fprintf(stderr, "sarec law pack: out of memory\n");
@@ -382,32 +375,21 @@ static int law_show(int argc, char **argv)
     double hz = 0;
     int csv = 0, c;
 
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    cli_cmd cmd = {.prog = "sarec law show", .longopts = opts, .usage = show_usage};
+    while ((c = cli_getopt(&cmd, argc, argv)) > 0) {
         switch (c) {
         case 'r':
-            if (parse_rate(optarg, &hz)) {
-                fprintf(stderr, "sarec law show: --rate '%s': expected a positive number of "
-                        "Hz\n", optarg);
+            if (rate_option(&cmd, optarg, &hz))
                 return 2;
-            }
             break;
         case 'c': csv = 1; break;
         case 's': std_name = optarg; break;
-        case 'h': show_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "sarec law show: unknown or incomplete option '%s' (see 'sarec law "
-                    "show --help')\n", argv[optind - 1]);
-            return 2;
         }
     }
-    if (optind != argc - 1) {
-        fprintf(stderr, "sarec law show: %s\n", optind >= argc ? "no FILE given"
-                                                             : "more than one FILE given");
-        show_usage(stderr);
-        return 2;
-    }
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    if (optind != argc - 1)
+        return cli_usage_error(&cmd, optind >= argc ? "no FILE given" : "more than one FILE given");
     return cmd_law_describe(argv[optind], csv, std_name, hz, hz > 0, "sarec law show");
 }
 

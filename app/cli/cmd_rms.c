@@ -227,24 +227,14 @@ int cmd_rms(int argc, char **argv)
     static const struct option opts[] = {{"csv", no_argument, 0, 'c'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
+    cli_cmd cmd = {.prog = "sarec rms", .longopts = opts, .usage = rms_usage};
     int csv = 0, c, rc = 0;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'c': csv = 1; break;
-        case 'h': rms_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "sarec rms: unknown or incomplete option '%s' (see 'sarec rms --help')\n",
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (optind >= argc) {
-        fprintf(stderr, "sarec rms: no RUN.h5 given\n");
-        rms_usage(stderr);
-        return 2;
-    }
+    while ((c = cli_getopt(&cmd, argc, argv)) > 0)
+        csv = 1; /* --csv, the only option */
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    if (optind >= argc)
+        return cli_usage_error(&cmd, "no RUN.h5 given");
     for (int i = optind; i < argc; i++) {
         if (i > optind)
             printf("\n");

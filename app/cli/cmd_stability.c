@@ -81,6 +81,39 @@ static int open_plant(ps_set *s, const char *path, const char *opts, const char 
     return 0;
 }
 
+/* The options of flutter and rootlocus. */
+typedef struct plant_args {
+    const char *popts, *plot; /* --plant-options, --plot FILE */
+    double mach;              /* --mach */
+    int have_mach, csv, refine;
+} plant_args;
+
+/* Parse the options of cmd into a; -1 to go on (optind at the plant set), else the exit
+ * status.  need_mach: --mach is required. */
+static int parse_plant_args(cli_cmd *cmd, int argc, char **argv, int need_mach, plant_args *a)
+{
+    int c;
+    *a = (plant_args){.refine = 1};
+    while ((c = cli_getopt(cmd, argc, argv)) > 0) {
+        switch (c) {
+        case 'm':
+            if (cli_positive(cmd, c, optarg, &a->mach))
+                return 2;
+            a->have_mach = 1;
+            break;
+        case 'c': a->csv = 1; break;
+        case 'n': a->refine = 0; break;
+        case 'o': a->plot = optarg; break;
+        case 'P': a->popts = optarg; break;
+        }
+    }
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    if (cli_one_plant(cmd, argc, need_mach && !a->have_mach ? "--mach M is required" : NULL))
+        return 2;
+    return -1;
+}
+
 /* ----------------------------------------------------------------- sarec flutter */
 
 static void flutter_usage(FILE *f)
@@ -154,63 +187,41 @@ int cmd_flutter(int argc, char **argv)
         {"mach", required_argument, 0, 'm'},     {"csv", no_argument, 0, 'c'},
         {"no-refine", no_argument, 0, 'n'},      {"plant-options", required_argument, 0, 'P'},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
-    const char *popts = NULL, *prog = "sarec flutter";
-    int csv = 0, refine = 1, have_mach = 0, c;
-    double mach = 0;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'm':
-            if (util_parse_double(optarg, &mach) || mach <= 0) {
-                fprintf(stderr, "%s: --mach wants a positive number, got '%s'\n", prog, optarg);
-                return 2;
-            }
-            have_mach = 1;
-            break;
-        case 'c': csv = 1; break;
-        case 'n': refine = 0; break;
-        case 'P': popts = optarg; break;
-        case 'h': flutter_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (see --help)\n", prog,
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (argc - optind != 1) {
-        fprintf(stderr, "%s: %s (see --help)\n", prog,
-                argc - optind ? "one plant set at a time" : "no plant set given");
-        return 2;
-    }
+    cli_cmd cmd = {.prog = "sarec flutter", .longopts = opts, .usage = flutter_usage,
+                   .hint = "--help"};
+    const char *prog = cmd.prog;
+    plant_args a;
+    int stop = parse_plant_args(&cmd, argc, argv, 0, &a);
+    if (stop >= 0)
+        return stop;
     ps_set s;
     plant_ctx ctx = {0};
-    if (open_plant(&s, argv[optind], popts, prog, &ctx))
+    if (open_plant(&s, argv[optind], a.popts, prog, &ctx))
         return 1;
     const sarec_plant_info *in = &s.info;
-    if (have_mach && grid_mach(&s, mach) < 0)
-        note_off_grid(&s, prog, mach);
-    if (csv) {
+    if (a.have_mach && grid_mach(&s, a.mach) < 0)
+        note_off_grid(&s, prog, a.mach);
+    if (a.csv) {
         printf("mach,q_psf,freq_hz,mode,mode_freq0_hz,mode_state,divergence_q_psf,"
                "divergence_mode,unstable_at_q0,located\n");
     } else {
         printf("plant set  %s (%s)\n", in->name ? in->name : "", s.source);
         printf("q grid     %g..%g psf, %u points; %zu states; crossings %s\n", in->q_psf[0],
                in->q_psf[in->n_q - 1], in->n_q, s.n,
-               !refine ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
+               !a.refine ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
                : s.api->at ? "refined on the plugin's models between grid q"
                            : "refined on models interpolated between grid q");
         printf("\n%6s  %12s %9s %5s %9s  %-10s %12s %5s  %s\n", "Mach", "flutter psf", "freq Hz",
                "mode", "f0 Hz", "state", "diverg. psf", "mode", "unstable at q0");
     }
-    int rc = 0, n_fl = 0, n_mach = have_mach ? 1 : (int)in->n_mach;
+    int rc = 0, n_fl = 0, n_mach = a.have_mach ? 1 : (int)in->n_mach;
     double best_q = HUGE_VAL, best_m = 0, best_f = 0, best_f0 = 0, best_dq = HUGE_VAL, best_dm = 0;
     int best_mode = -1, n_u0 = 0;
     for (int i = 0; i < n_mach; i++) {
-        double m = have_mach ? mach : in->mach[i], f0;
+        double m = a.have_mach ? a.mach : in->mach[i], f0;
         stab_result res;
         char err[UTIL_ERRLEN];
-        if (flutter_one(&s, &ctx, m, refine, csv, &res, &f0, err, sizeof err)) {
+        if (flutter_one(&s, &ctx, m, a.refine, a.csv, &res, &f0, err, sizeof err)) {
             fflush(stdout);
             fprintf(stderr, "%s: %s\n", prog, err);
             rc = 1;
@@ -232,7 +243,7 @@ int cmd_flutter(int argc, char **argv)
             best_dm = m;
         }
     }
-    if (!rc && !csv) {
+    if (!rc && !a.csv) {
         printf("\n");
         if (best_mode >= 0)
             printf("summary: lowest flutter q %.2f psf at Mach %g (mode %d, %.3f Hz; %.3f Hz at "
@@ -315,55 +326,31 @@ int cmd_rootlocus(int argc, char **argv)
         {"mach", required_argument, 0, 'm'},     {"csv", no_argument, 0, 'c'},
         {"plot", required_argument, 0, 'o'},     {"plant-options", required_argument, 0, 'P'},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
-    const char *popts = NULL, *plot = NULL, *prog = "sarec rootlocus";
-    int csv = 0, have_mach = 0, c;
-    double mach = 0;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'm':
-            if (util_parse_double(optarg, &mach) || mach <= 0) {
-                fprintf(stderr, "%s: --mach wants a positive number, got '%s'\n", prog, optarg);
-                return 2;
-            }
-            have_mach = 1;
-            break;
-        case 'c': csv = 1; break;
-        case 'o': plot = optarg; break;
-        case 'P': popts = optarg; break;
-        case 'h': rootlocus_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (see --help)\n", prog,
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (argc - optind != 1 || !have_mach) {
-        fprintf(stderr, "%s: %s (see --help)\n", prog,
-                argc - optind > 1 ? "one plant set at a time"
-                : argc - optind   ? "--mach M is required"
-                                  : "no plant set given");
-        return 2;
-    }
+    cli_cmd cmd = {.prog = "sarec rootlocus", .longopts = opts, .usage = rootlocus_usage,
+                   .hint = "--help"};
+    const char *prog = cmd.prog;
+    plant_args a;
+    int stop = parse_plant_args(&cmd, argc, argv, 1, &a);
+    if (stop >= 0)
+        return stop;
     ps_set s;
     plant_ctx ctx = {0};
-    if (open_plant(&s, argv[optind], popts, prog, &ctx))
+    if (open_plant(&s, argv[optind], a.popts, prog, &ctx))
         return 1;
-    int off = grid_mach(&s, mach) < 0, rc = 1;
+    int off = grid_mach(&s, a.mach) < 0, rc = 1;
     if (off)
-        note_off_grid(&s, prog, mach);
+        note_off_grid(&s, prog, a.mach);
     stab_locus L;
     char err[UTIL_ERRLEN];
-    if (locus_at(&s, &ctx, mach, &L, err, sizeof err)) {
+    if (locus_at(&s, &ctx, a.mach, &L, err, sizeof err)) {
         fprintf(stderr, "%s: %s\n", prog, err);
         goto done;
     }
-    if (csv) {
+    if (a.csv) {
         printf("q_psf,mode,re,im,freq_hz,zeta\n");
     } else {
         printf("plant set  %s (%s)\n", s.info.name ? s.info.name : "", s.source);
-        printf("Mach       %g%s; %zu modes tracked over %zu q points\n", mach,
+        printf("Mach       %g%s; %zu modes tracked over %zu q points\n", a.mach,
                off ? (s.api->at ? " (computed by the plugin)" : " (interpolated)") : "",
                L.n_modes, L.nq);
         printf("\n%10s %5s %14s %14s %10s %10s  %s\n", "q psf", "mode", "re 1/s", "im rad/s",
@@ -375,7 +362,7 @@ int cmd_rootlocus(int argc, char **argv)
             if (j < 0)
                 continue;
             const stab_root *r = &L.root[k * L.n + (size_t)j];
-            if (csv)
+            if (a.csv)
                 printf("%.10g,%zu,%.15g,%.15g,%.12g,%.12g\n", L.q[k], i + 1, r->re, r->im,
                        stab_freq_hz(r), stab_zeta(r));
             else
@@ -383,7 +370,7 @@ int cmd_rootlocus(int argc, char **argv)
                        r->im, stab_freq_hz(r), stab_zeta(r), state_name(&s, L.mode_state[i]));
         }
     rc = 0;
-    if (plot && write_plot(&L, &s, mach, plot, err, sizeof err)) {
+    if (a.plot && write_plot(&L, &s, a.mach, a.plot, err, sizeof err)) {
         fflush(stdout);
         fprintf(stderr, "%s: %s\n", prog, err);
         rc = 1;

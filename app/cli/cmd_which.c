@@ -28,21 +28,13 @@ int cmd_which(int argc, char **argv)
     static const struct option opts[] = {
         {"plant", no_argument, NULL, 'p'}, {"law", no_argument, NULL, 'l'},
         {"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    cli_cmd cmd = {.prog = "sarec which", .shortopts = "+h", .longopts = opts,
+                   .usage = usage, .what = "unknown option"};
     int only = -1, c;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "+h", opts, NULL)) != -1) {
-        if (c == 'h') {
-            usage(stdout);
-            return 0;
-        } else if (c == 'p' || c == 'l') {
-            only = c == 'p' ? FIND_PLANT : FIND_LAW;
-        } else {
-            fprintf(stderr, "sarec which: unknown option '%s' (see 'sarec which --help')\n",
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
+    while ((c = cli_getopt(&cmd, argc, argv)) > 0)
+        only = c == 'p' ? FIND_PLANT : FIND_LAW;
+    if (c != CLI_END)
+        return cli_stop_status(c);
     if (optind >= argc) {
         fprintf(stderr, "sarec which: no NAME given (see 'sarec which --help')\n");
         return 2;
