@@ -181,6 +181,36 @@ int an_has_channel(const an_record *r, const char *name)
     return 0;
 }
 
+int an_require(const an_record *r, char *const *names, size_t n, char *err, size_t errlen)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!an_has_channel(r, names[i]))
+            return util_err(err, errlen, "%s: no channel '%s'", r->path, names[i]);
+    return 0;
+}
+
+int an_open_add(an_record ***recs, size_t *n, const char *path, char *err, size_t errlen)
+{
+    an_record **t = realloc(*recs, (*n + 1) * sizeof *t);
+    if (!t)
+        return util_err(err, errlen, "out of memory");
+    *recs = t;
+    if (an_open(&t[*n], path, err, errlen))
+        return -1;
+    const an_record *r = t[(*n)++], *first = t[0];
+    if (r != first && r->rate_hz != first->rate_hz)
+        return util_err(err, errlen, "%s: rate %g Hz differs from %s's %g Hz", r->path,
+                        r->rate_hz, first->path, first->rate_hz);
+    return 0;
+}
+
+void an_close_all(an_record **recs, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        an_close(recs[i]);
+    free(recs);
+}
+
 int an_read(const an_record *r, const char *name, double **out, char *err, size_t errlen)
 {
     *out = NULL;
@@ -326,6 +356,35 @@ int an_block_noverlap(const an_block *b, size_t *noverlap, char *err, size_t err
         return util_err(err, errlen, "option '--overlap': %zu samples: not less than the block (%zu)",
                         n, b->block);
     *noverlap = n;
+    return 0;
+}
+
+int an_block_welch(const an_block *b, double rate_hz, spec_welch **w, double **freq,
+                   char *err, size_t errlen)
+{
+    size_t nov = 0;
+    *w = NULL;
+    *freq = NULL;
+    if (an_block_noverlap(b, &nov, err, errlen) ||
+        spec_welch_create(w, b->block, nov, b->window, b->detrend, rate_hz, err, errlen))
+        return -1;
+    size_t nf = spec_welch_nfreq(*w);
+    if (!(*freq = malloc(nf * sizeof **freq))) {
+        spec_welch_destroy(*w);
+        *w = NULL;
+        return util_err(err, errlen, "out of memory");
+    }
+    for (size_t k = 0; k < nf; k++)
+        (*freq)[k] = spec_welch_freq(*w, k);
+    return 0;
+}
+
+int an_block_fits(const an_block *b, const spec_welch *w, const an_record *r, char *err,
+                  size_t errlen)
+{
+    if (spec_welch_nseg(w, r->n) == 0)
+        return util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu", r->path,
+                        r->n, b->block);
     return 0;
 }
 

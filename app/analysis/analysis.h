@@ -33,6 +33,17 @@ const char *an_channel_name(const an_record *r, size_t i);
 /* 1 if the record has /channels/<name>, else 0. */
 int an_has_channel(const an_record *r, const char *name);
 
+/* 0 if r has every channel names[0..n), else -1 with "r.h5: no channel 'X'" (the first
+ * missing). */
+int an_require(const an_record *r, char *const *names, size_t n, char *err, size_t errlen);
+
+/* Records analysed together (psd, frf over several runs): open the record at path and
+ * append it to (*recs, *n), a malloc'd array; from the second on it must have the rate
+ * of the first ("b.h5: rate 500 Hz differs from a.h5's 1000 Hz").  0, or -1 with the
+ * message; a record opened is appended even then, so an_close_all releases it. */
+int an_open_add(an_record ***recs, size_t *n, const char *path, char *err, size_t errlen);
+void an_close_all(an_record **recs, size_t n);
+
 /* Read the an_samples() values of a channel into a new array *out (caller frees). */
 int an_read(const an_record *r, const char *name, double **out, char *err, size_t errlen);
 
@@ -66,6 +77,18 @@ int an_block_option(an_block *b, int which, const char *val, char *err, size_t e
 
 /* Overlap in samples for b (fraction: floor(f * block)); -1 if not below the block. */
 int an_block_noverlap(const an_block *b, size_t *noverlap, char *err, size_t errlen);
+
+/* The Welch estimator of the block options b at rate_hz into *w (spectral.h;
+ * spec_welch_destroy), and its frequency lines (Hz, spec_welch_nfreq of them) in a new
+ * array *freq (free()).  0, or -1 with the message and nothing left to release. */
+struct spec_welch;
+int an_block_welch(const an_block *b, double rate_hz, struct spec_welch **w, double **freq,
+                   char *err, size_t errlen);
+
+/* 0 if record r holds at least one block of w, else -1 with "r.h5: N samples, shorter
+ * than one block of B". */
+int an_block_fits(const an_block *b, const struct spec_welch *w, const an_record *r,
+                  char *err, size_t errlen);
 
 /* Help text lines for the block options. */
 void an_block_usage(FILE *f);

@@ -98,6 +98,53 @@ int cli_bad_value(const cli_cmd *c, int val, const char *arg)
     return -1;
 }
 
+int cli_names(const cli_cmd *c, char ***names, size_t *n, const char *arg)
+{
+    char err[UTIL_ERRLEN];
+    if (an_names_add(names, n, arg, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", c->prog, err);
+        return -1;
+    }
+    return 0;
+}
+
+int cli_welch_parse(cli_cmd *c, int argc, char **argv, cli_welch *w, cli_take_fn take,
+                    void *ctx)
+{
+    char err[UTIL_ERRLEN];
+    int v;
+    *w = (cli_welch){0};
+    an_block_defaults(&w->b);
+    while ((v = cli_getopt(c, argc, argv)) > 0) {
+        if (v == 'c') {
+            w->csv = 1;
+        } else if (v == 'p') {
+            w->plot = optarg;
+        } else if (strchr("bowd", v)) {
+            if (an_block_option(&w->b, v, optarg, err, sizeof err)) {
+                fprintf(stderr, "%s: %s\n", c->prog, err);
+                return 2;
+            }
+        } else if (take(ctx, c, v, optarg)) {
+            return 2;
+        }
+    }
+    return v == CLI_END ? -1 : cli_stop_status(v);
+}
+
+int cli_welch_check(const cli_cmd *c, const cli_welch *w, const char *missing)
+{
+    char err[UTIL_ERRLEN];
+    size_t nov;
+    if (missing)
+        return cli_usage_error(c, missing);
+    if (an_block_noverlap(&w->b, &nov, err, sizeof err)) {
+        fprintf(stderr, "%s: %s\n", c->prog, err);
+        return 2;
+    }
+    return -1;
+}
+
 void cli_csv_field(FILE *f, const char *s, int sep)
 {
     if (!s)

@@ -1,17 +1,21 @@
 /*
  * cli.h -- what the sarec subcommands (app/cli/cmd_*.c) share: one option loop that
  * answers --help and refuses what it does not know, the number options and the usage
- * error built on it, table cells and CSV fields.
+ * errors built on it, the options of the Welch analyses, table cells and CSV fields.
  *
  * Messages go to stderr, each one line starting with the command ("sarec psd: ..."); the
- * usage text and tables to stdout.  Nothing here allocates; a cli_cmd holds pointers to
- * what the command owns (usually static tables and string literals).
+ * usage text and tables to stdout.  A cli_cmd holds pointers to what the command owns
+ * (static tables and string literals).  Nothing here allocates but cli_names, into the
+ * caller's list.  Functions that refuse print the message themselves and return -1 (a
+ * value) or the exit status 2 (usage), as each says.
  */
 #ifndef SAREC_CLI_H
 #define SAREC_CLI_H
 
 #include <getopt.h>
 #include <stdio.h>
+
+#include "sarec_analysis.h"
 
 /* One subcommand as its option loop sees it. */
 typedef struct cli_cmd {
@@ -66,6 +70,33 @@ int cli_number(const cli_cmd *c, int val, const char *arg, int sign, double *v);
 
 /* "PROG: invalid value 'ARG' for --NAME" on stderr; returns -1. */
 int cli_bad_value(const cli_cmd *c, int val, const char *arg);
+
+/* The names in arg (comma-separated, an_names_add) appended to (*names, *n): 0, or -1
+ * after "PROG: message" on stderr. */
+int cli_names(const cli_cmd *c, char ***names, size_t *n, const char *arg);
+
+/* ---- the options of the Welch analyses (psd, frf) */
+
+typedef struct cli_welch {
+    an_block b;       /* --block 'b', --overlap 'o', --window 'w', --detrend 'd' */
+    int csv;          /* --csv 'c' */
+    const char *plot; /* --plot FILE 'p' */
+} cli_welch;
+
+/* A command's own option val, with its value arg (or NULL), into ctx: 0, or -1 after the
+ * message on stderr. */
+typedef int (*cli_take_fn)(void *ctx, const cli_cmd *c, int val, char *arg);
+
+/* The options of a Welch analysis: the above into w (from the defaults), the command's
+ * own to take.  -1 to go on, optind at the first operand; else the exit status. */
+int cli_welch_parse(cli_cmd *c, int argc, char **argv, cli_welch *w, cli_take_fn take,
+                    void *ctx);
+
+/* After cli_welch_parse: missing (the operands or options lacking, or NULL) as a usage
+ * error, else an overlap not below the block refused; 2 after the message, else -1. */
+int cli_welch_check(const cli_cmd *c, const cli_welch *w, const char *missing);
+
+/* ---- output */
 
 /* Print one CSV field (RFC 4180 quoting) followed by sep (',' or '\n'). */
 void cli_csv_field(FILE *f, const char *s, int sep);

@@ -58,51 +58,65 @@ typedef struct args {
     int npos;
 } args;
 
-/* 0, 1 for --help, -1 with a message. */
-static int parse_args(args *a, int argc, char **argv, char *err, size_t errlen)
+/* One option into a; 0, or -1 with the message. */
+static int batch_option(args *a, int c, char *arg, char *err, size_t errlen)
 {
+    char *end, tail;
+    switch (c) {
+    case 'j':
+        a->jobs = (int)strtol(arg, &end, 10);
+        if (*end || a->jobs < 1 || a->jobs > 4096)
+            return util_err(err, errlen, "-j wants a number of workers >= 1, got '%s'", arg);
+        break;
+    case 'o': a->out_dir = arg; break;
+    case 's':
+        if (sscanf(arg, "%d/%d%c", &a->K, &a->N, &tail) != 2 || a->N < 1 || a->K < 1 ||
+            a->K > a->N || a->N >= 4096)
+            return util_err(err, errlen, "--shard wants K/N with 1 <= K <= N, got '%s'", arg);
+        break;
+    case 'n': a->dry = 1; break;
+    case 'c': a->csv = 1; break;
+    case 'q': a->quiet = 1; break;
+    case 'm': a->merge = 1; break;
+    case 'p':
+        if (a->npsd == MAX_PSD)
+            return util_err(err, errlen, "at most %d --psd channels", MAX_PSD);
+        a->psd[a->npsd++] = arg;
+        break;
+    }
+    return 0;
+}
+
+/* The options and operands into a; -1 to go on, else the exit status (after the message). */
+static int parse_args(args *a, int argc, char **argv)
+{
+    cli_cmd cmd = {.prog = "sarec batch", .shortopts = "j:", .longopts = OPTS,
+                   .usage = batch_usage, .hint = ""};
+    char err[UTIL_ERRLEN];
     memset(a, 0, sizeof *a);
     a->K = a->N = 1;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     a->jobs = cpus > 0 ? (int)cpus : 1;
     int c;
-    optind = 0;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "j:", OPTS, NULL)) != -1) {
-        char *end, tail;
-        switch (c) {
-        case 'j':
-            a->jobs = (int)strtol(optarg, &end, 10);
-            if (*end || a->jobs < 1 || a->jobs > 4096)
-                return util_err(err, errlen, "-j wants a number of workers >= 1, got '%s'", optarg);
-            break;
-        case 'o': a->out_dir = optarg; break;
-        case 's':
-            if (sscanf(optarg, "%d/%d%c", &a->K, &a->N, &tail) != 2 || a->N < 1 || a->K < 1 ||
-                a->K > a->N || a->N >= 4096)
-                return util_err(err, errlen, "--shard wants K/N with 1 <= K <= N, got '%s'", optarg);
-            break;
-        case 'n': a->dry = 1; break;
-        case 'c': a->csv = 1; break;
-        case 'q': a->quiet = 1; break;
-        case 'm': a->merge = 1; break;
-        case 'p':
-            if (a->npsd == MAX_PSD)
-                return util_err(err, errlen, "at most %d --psd channels", MAX_PSD);
-            a->psd[a->npsd++] = optarg;
-            break;
-        case 'h': return 1;
-        default:
-            return util_err(err, errlen, "unknown or incomplete option '%s'", argv[optind - 1]);
-        }
-    }
+    while ((c = cli_getopt(&cmd, argc, argv)) > 0)
+        if (batch_option(a, c, optarg, err, sizeof err))
+            goto bad;
+    if (c != CLI_END)
+        return cli_stop_status(c);
     a->pos = argv + optind;
     a->npos = argc - optind;
-    if (a->merge && a->npos < 1)
-        return util_err(err, errlen, "--merge wants one or more DIRs");
-    if (!a->merge && a->npos != 1)
-        return util_err(err, errlen, a->npos ? "one PLAN only" : "no PLAN given");
-    return 0;
+    if (a->merge && a->npos < 1) {
+        util_err(err, sizeof err, "--merge wants one or more DIRs");
+        goto bad;
+    }
+    if (!a->merge && a->npos != 1) {
+        util_err(err, sizeof err, a->npos ? "one PLAN only" : "no PLAN given");
+        goto bad;
+    }
+    return -1;
+bad:
+    fprintf(stderr, "%s: %s\n", cmd.prog, err);
+    return 2;
 }
 
 /* The out dir holds this plan's batch, or nothing yet.  0, -1 (another plan), or -2. */
@@ -258,15 +272,9 @@ int cmd_batch(int argc, char **argv)
 {
     args a;
     char err[UTIL_ERRLEN] = "";
-    int rc = parse_args(&a, argc, argv, err, sizeof err);
-    if (rc == 1) {
-        batch_usage(stdout);
-        return 0;
-    }
-    if (rc < 0) {
-        fprintf(stderr, "sarec batch: %s\n", err);
-        return 2;
-    }
+    int rc = parse_args(&a, argc, argv);
+    if (rc >= 0)
+        return rc;
     if (a.merge) {
         const char *out = a.out_dir ? a.out_dir : a.pos[0];
         if (mkdir(out, 0777) && errno != EEXIST) {

@@ -120,23 +120,26 @@ typedef struct cl_args {
     int have_q, at;          /* sigma: --q given; --at: CLS_AT_CONTROLS or CLS_AT_SENSORS */
 } cl_args;
 
-/* One option of stability or sigma into a; 0, or -1 after the message. */
-static int cl_option(const cli_cmd *cmd, int c, const char *arg, cl_args *a)
+/* An option of stability only into a; 0, or -1 after the message. */
+static int stability_option(const cli_cmd *cmd, int c, const char *arg, cl_args *a)
 {
     switch (c) {
-    case 'l': a->law = arg; return 0;
-    case 'P': a->popts = arg; return 0;
-    case 'c': a->csv = 1; return 0;
-    case 'n': a->refine = 0; return 0;
-    case 'R': a->roots = 1; return 0;
-    case 'r': return cli_positive(cmd, c, arg, &a->rate);
-    case 'm': a->have_mach = 1; return cli_number(cmd, c, arg, CLI_POSITIVE, &a->mach);
     case 'a': a->have_q0 = 1; return cli_number(cmd, c, arg, CLI_NONNEGATIVE, &a->q0);
     case 'b': a->have_q1 = 1; return cli_number(cmd, c, arg, CLI_NONNEGATIVE, &a->q1);
     case 's': a->have_dq = 1; return cli_number(cmd, c, arg, CLI_POSITIVE, &a->dq);
+    case 'n': a->refine = 0; return 0;
+    case 'R': a->roots = 1; return 0;
+    }
+    return 0;
+}
+
+/* An option of sigma only into a; 0, or -1 after the message. */
+static int sigma_option(const cli_cmd *cmd, int c, const char *arg, cl_args *a)
+{
+    switch (c) {
     case 'q': a->have_q = 1; return cli_number(cmd, c, arg, CLI_NONNEGATIVE, &a->q);
-    case 'f': return cli_number(cmd, c, arg, CLI_POSITIVE, &a->fmin);
-    case 'F': return cli_number(cmd, c, arg, CLI_POSITIVE, &a->fmax);
+    case 'a': return cli_number(cmd, c, arg, CLI_POSITIVE, &a->fmin);
+    case 'b': return cli_number(cmd, c, arg, CLI_POSITIVE, &a->fmax);
     case 'N':
         if (cli_number(cmd, c, arg, CLI_POSITIVE, &a->np))
             return -1;
@@ -157,23 +160,37 @@ static int cl_option(const cli_cmd *cmd, int c, const char *arg, cl_args *a)
     return 0;
 }
 
-/* The options of cmd into a, then its one plant set (optind) and --law; -1 to go on, else
- * the exit status.  q: sigma's --q is required. */
-static int parse_cl_args(cli_cmd *cmd, int argc, char **argv, int q, cl_args *a)
+/* An option of stability or sigma (sigma: 1 for `sarec sigma`) into a; 0, or -1 after
+ * the message. */
+static int cl_option(const cli_cmd *cmd, int sigma, int c, const char *arg, cl_args *a)
+{
+    switch (c) {
+    case 'l': a->law = arg; return 0;
+    case 'P': a->popts = arg; return 0;
+    case 'c': a->csv = 1; return 0;
+    case 'r': return cli_positive(cmd, c, arg, &a->rate);
+    case 'm': a->have_mach = 1; return cli_number(cmd, c, arg, CLI_POSITIVE, &a->mach);
+    }
+    return sigma ? sigma_option(cmd, c, arg, a) : stability_option(cmd, c, arg, a);
+}
+
+/* The options of cmd (sigma: 1 for `sarec sigma`) into a, then its one plant set (optind)
+ * and the required options; -1 to go on, else the exit status. */
+static int parse_cl_args(cli_cmd *cmd, int argc, char **argv, int sigma, cl_args *a)
 {
     *a = (cl_args){.rate = 1000, .refine = 1, .fmin = 0.1, .fmax = 100, .np = 400,
                    .at = CLS_AT_CONTROLS};
     int c;
     while ((c = cli_getopt(cmd, argc, argv)) > 0)
-        if (cl_option(cmd, c, optarg, a))
+        if (cl_option(cmd, sigma, c, optarg, a))
             return 2;
     if (c != CLI_END)
         return cli_stop_status(c);
     a->h = 1.0 / a->rate;
     const char *missing = !a->law ? "--law FILE is required"
-                          : !q && !a->have_mach ? "--mach M is required"
-                          : q && !(a->have_mach && a->have_q) ? "--mach M and --q Q are required"
-                                                               : NULL;
+                          : !sigma && !a->have_mach ? "--mach M is required"
+                          : sigma && !(a->have_mach && a->have_q) ? "--mach M and --q Q are required"
+                                                                   : NULL;
     return cli_one_plant(cmd, argc, missing) ? 2 : -1;
 }
 
@@ -187,6 +204,17 @@ static int cl_start(cl_open *o, const cl_args *a, const char *plant, const char 
         return 1;
     }
     return 0;
+}
+
+/* What stability and sigma do with their options and plant set; the exit status. */
+typedef int (*cl_run)(const cl_args *a, const char *plant, const char *prog);
+
+/* A command on one plant set with a law: its options, then run. */
+static int cl_command(cli_cmd *cmd, int argc, char **argv, int sigma, cl_run run)
+{
+    cl_args a;
+    int rc = parse_cl_args(cmd, argc, argv, sigma, &a);
+    return rc >= 0 ? rc : run(&a, argv[optind], cmd->prog);
 }
 
 /* ---------------------------------------------------------------- sarec stability */
@@ -423,6 +451,8 @@ static int stability_sweep(cl_open *o, const cl_args *a, const double *q, size_t
     return 0;
 }
 
+static int stability_run(const cl_args *a, const char *plant, const char *prog);
+
 int cmd_stability(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -435,31 +465,33 @@ int cmd_stability(int argc, char **argv)
         {0, 0, 0, 0}};
     cli_cmd cmd = {.prog = "sarec stability", .longopts = opts, .usage = stability_usage,
                    .hint = "--help"};
-    const char *prog = cmd.prog;
-    cl_args a;
-    int rc = parse_cl_args(&cmd, argc, argv, 0, &a);
-    if (rc >= 0)
-        return rc;
-    if ((a.have_q0 || a.have_q1 || a.have_dq) && !(a.have_q0 && a.have_q1 && a.have_dq)) {
+    return cl_command(&cmd, argc, argv, 0, stability_run);
+}
+
+/* `sarec stability`: the q range checked, the loop set up, the table (or --roots). */
+static int stability_run(const cl_args *a, const char *plant, const char *prog)
+{
+    if ((a->have_q0 || a->have_q1 || a->have_dq) && !(a->have_q0 && a->have_q1 && a->have_dq)) {
         fprintf(stderr, "%s: give --q-from, --q-to and --q-step together\n", prog);
         return 2;
     }
-    if (a.have_q0 && a.q1 < a.q0) {
-        fprintf(stderr, "%s: --q-to %g is below --q-from %g\n", prog, a.q1, a.q0);
+    if (a->have_q0 && a->q1 < a->q0) {
+        fprintf(stderr, "%s: --q-to %g is below --q-from %g\n", prog, a->q1, a->q0);
         return 2;
     }
     cl_open o;
-    if (cl_start(&o, &a, argv[optind], prog))
+    if (cl_start(&o, a, plant, prog))
         return 1;
     size_t nq;
-    double *q = q_points(&a, &o, &nq);
+    int rc;
+    double *q = q_points(a, &o, &nq);
     if (!q) {
         fprintf(stderr, "%s: out of memory\n", prog);
         rc = 1;
-    } else if (a.roots) {
-        rc = print_roots(&o, a.mach, q, nq, prog);
+    } else if (a->roots) {
+        rc = print_roots(&o, a->mach, q, nq, prog);
     } else {
-        rc = stability_sweep(&o, &a, q, nq, prog);
+        rc = stability_sweep(&o, a, q, nq, prog);
     }
     free(q);
     cl_close(&o);
@@ -489,6 +521,22 @@ static void sigma_usage(FILE *f)
             "  --rate HZ             run rate (default 1000)\n"
             "  --csv                 CSV: freq_hz,sigma_min,sigma_max; the summary to stderr\n"
             "  --plant-options STR   option string for a plant plugin\n");
+}
+
+static int sigma_run(const cl_args *a, const char *plant, const char *prog);
+
+int cmd_sigma(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"law", required_argument, 0, 'l'},   {"mach", required_argument, 0, 'm'},
+        {"q", required_argument, 0, 'q'},     {"at", required_argument, 0, 'A'},
+        {"fmin", required_argument, 0, 'a'},  {"fmax", required_argument, 0, 'b'},
+        {"points", required_argument, 0, 'N'}, {"rate", required_argument, 0, 'r'},
+        {"csv", no_argument, 0, 'c'},         {"plant-options", required_argument, 0, 'P'},
+        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
+    cli_cmd cmd = {.prog = "sarec sigma", .longopts = opts, .usage = sigma_usage,
+                   .hint = "--help"};
+    return cl_command(&cmd, argc, argv, 1, sigma_run);
 }
 
 /* The singular values of I + L over the log-spaced frequencies, then the smallest
@@ -545,30 +593,18 @@ done:
     return rc;
 }
 
-int cmd_sigma(int argc, char **argv)
+/* `sarec sigma`: the frequency range checked, the loop set up, the sweep. */
+static int sigma_run(const cl_args *a, const char *plant, const char *prog)
 {
-    static const struct option opts[] = {
-        {"law", required_argument, 0, 'l'},   {"mach", required_argument, 0, 'm'},
-        {"q", required_argument, 0, 'q'},     {"at", required_argument, 0, 'A'},
-        {"fmin", required_argument, 0, 'f'},  {"fmax", required_argument, 0, 'F'},
-        {"points", required_argument, 0, 'N'}, {"rate", required_argument, 0, 'r'},
-        {"csv", no_argument, 0, 'c'},         {"plant-options", required_argument, 0, 'P'},
-        {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
-    cli_cmd cmd = {.prog = "sarec sigma", .longopts = opts, .usage = sigma_usage,
-                   .hint = "--help"};
-    cl_args a;
-    int rc = parse_cl_args(&cmd, argc, argv, 1, &a);
-    if (rc >= 0)
-        return rc;
-    if (!(a.fmax > a.fmin) || a.fmax >= 0.5 / a.h) {
-        fprintf(stderr, "%s: want 0 < --fmin < --fmax < the Nyquist frequency %g Hz\n",
-                cmd.prog, 0.5 / a.h);
+    if (!(a->fmax > a->fmin) || a->fmax >= 0.5 / a->h) {
+        fprintf(stderr, "%s: want 0 < --fmin < --fmax < the Nyquist frequency %g Hz\n", prog,
+                0.5 / a->h);
         return 2;
     }
     cl_open o;
-    if (cl_start(&o, &a, argv[optind], cmd.prog))
+    if (cl_start(&o, a, plant, prog))
         return 1;
-    rc = sigma_sweep(&o, &a, cmd.prog);
+    int rc = sigma_sweep(&o, a, prog);
     cl_close(&o);
     return rc;
 }

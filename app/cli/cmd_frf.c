@@ -58,6 +58,9 @@ static void frf_usage(FILE *f)
 }
 
 typedef struct frf_job {
+    cli_welch w;           /* the options, but for these: */
+    int analytic;          /* --analytic */
+    const char *law;       /* --open-loop-from LAW, or NULL */
     const char *in;        /* the first input (the only one for SISO) */
     char **ins;            /* nin inputs */
     size_t nin;
@@ -90,23 +93,11 @@ typedef struct frf_job {
 /* Open the records; check rates and channels. */
 static int open_records(frf_job *j, char **paths, size_t np, char *err, size_t errlen)
 {
-    j->rec = calloc(np, sizeof *j->rec);
-    if (!j->rec)
-        return util_err(err, errlen, "out of memory");
-    for (size_t i = 0; i < np; i++) {
-        if (an_open(&j->rec[i], paths[i], err, errlen))
+    for (size_t i = 0; i < np; i++)
+        if (an_open_add(&j->rec, &j->nrec, paths[i], err, errlen) ||
+            an_require(j->rec[i], j->ins, j->nin, err, errlen) ||
+            an_require(j->rec[i], j->out, j->nout, err, errlen))
             return -1;
-        j->nrec++;
-        if (i > 0 && an_rate(j->rec[i]) != an_rate(j->rec[0]))
-            return util_err(err, errlen, "%s: rate %g Hz differs from %s's %g Hz", paths[i],
-                            an_rate(j->rec[i]), paths[0], an_rate(j->rec[0]));
-        for (size_t c = 0; c < j->nin; c++)
-            if (!an_has_channel(j->rec[i], j->ins[c]))
-                return util_err(err, errlen, "%s: no channel '%s'", paths[i], j->ins[c]);
-        for (size_t c = 0; c < j->nout; c++)
-            if (!an_has_channel(j->rec[i], j->out[c]))
-                return util_err(err, errlen, "%s: no channel '%s'", paths[i], j->out[c]);
-    }
     an_channel_attr(j->rec[0], j->in, "units", j->in_units, sizeof j->in_units);
     return 0;
 }
@@ -114,36 +105,26 @@ static int open_records(frf_job *j, char **paths, size_t np, char *err, size_t e
 /* Welch spectra of every record, averaged over the records. */
 static int compute(frf_job *j, const an_block *b, char *err, size_t errlen)
 {
-    size_t nov;
-    spec_welch *w = NULL;
-    if (an_block_noverlap(b, &nov, err, errlen) ||
-        spec_welch_create(&w, b->block, nov, b->window, b->detrend, an_rate(j->rec[0]), err,
-                          errlen))
+    spec_welch *w;
+    if (an_block_welch(b, an_rate(j->rec[0]), &w, &j->freq, err, errlen))
         return -1;
     size_t nf = j->nfreq = spec_welch_nfreq(w);
     int rc = -1;
     double *x = NULL, *y = NULL;
     double *tx = malloc(nf * sizeof *tx), *ty = malloc(nf * sizeof *ty);
     double *txy = malloc(2 * nf * sizeof *txy);
-    j->freq = malloc(nf * sizeof *j->freq);
     j->pxx = calloc(nf, sizeof *j->pxx);
     j->pyy = calloc(j->nout * nf, sizeof *j->pyy);
     j->pxy = calloc(j->nout * 2 * nf, sizeof *j->pxy);
-    if (!tx || !ty || !txy || !j->freq || !j->pxx || !j->pyy || !j->pxy) {
+    if (!tx || !ty || !txy || !j->pxx || !j->pyy || !j->pxy) {
         util_err(err, errlen, "out of memory");
         goto done;
     }
-    for (size_t k = 0; k < nf; k++)
-        j->freq[k] = spec_welch_freq(w, k);
     double g = 1.0 / (double)j->nrec;
     for (size_t i = 0; i < j->nrec; i++) {
         size_t n = an_samples(j->rec[i]);
-        if (spec_welch_nseg(w, n) == 0) {
-            util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu",
-                     an_path(j->rec[i]), n, b->block);
-            goto done;
-        }
-        if (an_read(j->rec[i], j->in, &x, err, errlen))
+        if (an_block_fits(b, w, j->rec[i], err, errlen) ||
+            an_read(j->rec[i], j->in, &x, err, errlen))
             goto done;
         for (size_t c = 0; c < j->nout; c++) {
             if (an_read(j->rec[i], j->out[c], &y, err, errlen))
@@ -180,38 +161,28 @@ done:
  * records, then the MIMO H1 and the multiple coherence (frfmimo.h). */
 static int compute_mimo(frf_job *j, const an_block *b, char *err, size_t errlen)
 {
-    size_t nov;
-    spec_welch *w = NULL;
-    if (an_block_noverlap(b, &nov, err, errlen) ||
-        spec_welch_create(&w, b->block, nov, b->window, b->detrend, an_rate(j->rec[0]), err,
-                          errlen))
+    spec_welch *w;
+    if (an_block_welch(b, an_rate(j->rec[0]), &w, &j->freq, err, errlen))
         return -1;
     size_t nf = j->nfreq = spec_welch_nfreq(w), m = j->nin, p = j->nout;
     int rc = -1;
     double **x = calloc(m, sizeof *x), *y = NULL;
     double *tx = malloc(nf * sizeof *tx), *ty = malloc(nf * sizeof *ty);
     double *txy = malloc(2 * nf * sizeof *txy);
-    j->freq = malloc(nf * sizeof *j->freq);
     j->gxx = calloc(nf * m * m, sizeof *j->gxx);
     j->gxy = calloc(nf * m * p, sizeof *j->gxy);
     j->gyy = calloc(nf * p, sizeof *j->gyy);
     j->hm = malloc(nf * p * m * sizeof *j->hm);
     j->mcoh = malloc(nf * p * sizeof *j->mcoh);
-    if (!x || !tx || !ty || !txy || !j->freq || !j->gxx || !j->gxy || !j->gyy || !j->hm ||
-        !j->mcoh) {
+    if (!x || !tx || !ty || !txy || !j->gxx || !j->gxy || !j->gyy || !j->hm || !j->mcoh) {
         util_err(err, errlen, "out of memory");
         goto done;
     }
-    for (size_t k = 0; k < nf; k++)
-        j->freq[k] = spec_welch_freq(w, k);
     double g = 1.0 / (double)j->nrec;
     for (size_t r = 0; r < j->nrec; r++) {
         size_t n = an_samples(j->rec[r]);
-        if (spec_welch_nseg(w, n) == 0) {
-            util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu",
-                     an_path(j->rec[r]), n, b->block);
+        if (an_block_fits(b, w, j->rec[r], err, errlen))
             goto done;
-        }
         for (size_t i = 0; i < m; i++)
             if (an_read(j->rec[r], j->ins[i], &x[i], err, errlen))
                 goto done;
@@ -485,26 +456,9 @@ static void estimates(const frf_job *j, size_t c, size_t k, double complex *h1,
 static double db(double complex h) { return 20.0 * log10(cabs(h)); }
 static double deg(double complex h) { return carg(h) * 180.0 / M_PI; }
 
-static void put(double v, int csv)
-{
-    fputc(csv ? ',' : ' ', stdout);
-    an_put_num(stdout, v, csv);
-}
-
-static void head(const char *name, const char *what, int csv)
-{
-    char h[300];
-    snprintf(h, sizeof h, "%s_%s", name, what);
-    if (csv)
-        printf(",%s", h);
-    else
-        printf(" %13s", h);
-}
-
 static void print_table(const frf_job *j, int csv)
 {
-    static char buf[1 << 16];
-    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+    cli_table_buffer();
     if (!csv) {
         printf("# frequency response from %s [%s]:", j->in, j->in_units[0] ? j->in_units : "?");
         for (size_t c = 0; c < j->nout; c++) {
@@ -519,14 +473,14 @@ static void print_table(const frf_job *j, int csv)
     for (size_t c = 0; c < j->nout; c++) {
         static const char *const cols[] = {"h1_db", "h1_deg", "h2_db", "h2_deg", "coh"};
         for (int i = 0; i < 5; i++)
-            head(j->out[c], cols[i], csv);
+            cli_table_col(j->out[c], cols[i], csv);
         if (j->an) {
-            head(j->out[c], "an_db", csv);
-            head(j->out[c], "an_deg", csv);
+            cli_table_col(j->out[c], "an_db", csv);
+            cli_table_col(j->out[c], "an_deg", csv);
         }
         if (j->ol) {
-            head(j->out[c], "ol_db", csv);
-            head(j->out[c], "ol_deg", csv);
+            cli_table_col(j->out[c], "ol_db", csv);
+            cli_table_col(j->out[c], "ol_deg", csv);
         }
     }
     if (j->ol) {
@@ -539,23 +493,23 @@ static void print_table(const frf_job *j, int csv)
             double complex h1, h2;
             double coh;
             estimates(j, c, k, &h1, &h2, &coh);
-            put(db(h1), csv);
-            put(deg(h1), csv);
-            put(db(h2), csv);
-            put(deg(h2), csv);
-            put(coh, csv);
+            cli_table_num(db(h1), csv);
+            cli_table_num(deg(h1), csv);
+            cli_table_num(db(h2), csv);
+            cli_table_num(deg(h2), csv);
+            cli_table_num(coh, csv);
             if (j->an) {
-                put(db(j->an[c * j->nfreq + k]), csv);
-                put(deg(j->an[c * j->nfreq + k]), csv);
+                cli_table_num(db(j->an[c * j->nfreq + k]), csv);
+                cli_table_num(deg(j->an[c * j->nfreq + k]), csv);
             }
             if (j->ol) {
-                put(db(j->ol[c * j->nfreq + k]), csv);
-                put(deg(j->ol[c * j->nfreq + k]), csv);
+                cli_table_num(db(j->ol[c * j->nfreq + k]), csv);
+                cli_table_num(deg(j->ol[c * j->nfreq + k]), csv);
             }
         }
         if (j->ol) {
-            put(db(j->rd[k]), csv);
-            put(db(j->rdl[k]), csv);
+            cli_table_num(db(j->rd[k]), csv);
+            cli_table_num(db(j->rdl[k]), csv);
         }
         fputc('\n', stdout);
     }
@@ -566,8 +520,7 @@ static void print_table(const frf_job *j, int csv)
  * --analytic, the exact one; then OUT_mcoh, the multiple coherence. */
 static void print_table_mimo(const frf_job *j, int csv)
 {
-    static char buf[1 << 16];
-    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+    cli_table_buffer();
     size_t m = j->nin, p = j->nout, nf = j->nfreq;
     if (!csv) {
         printf("# frequency response matrix (MIMO H1 = Gyx Gxx^-1) from");
@@ -589,14 +542,14 @@ static void print_table_mimo(const frf_job *j, int csv)
         for (size_t i = 0; i < m; i++) {
             char nm[200];
             snprintf(nm, sizeof nm, "%s_%s", j->out[c], j->ins[i]);
-            head(nm, "h1_db", csv);
-            head(nm, "h1_deg", csv);
+            cli_table_col(nm, "h1_db", csv);
+            cli_table_col(nm, "h1_deg", csv);
             if (j->anm) {
-                head(nm, "an_db", csv);
-                head(nm, "an_deg", csv);
+                cli_table_col(nm, "an_db", csv);
+                cli_table_col(nm, "an_deg", csv);
             }
         }
-        head(j->out[c], "mcoh", csv);
+        cli_table_col(j->out[c], "mcoh", csv);
     }
     printf("\n");
     for (size_t k = 0; k < nf; k++) {
@@ -604,15 +557,15 @@ static void print_table_mimo(const frf_job *j, int csv)
         for (size_t c = 0; c < p; c++) {
             for (size_t i = 0; i < m; i++) {
                 double complex h = j->hm[(k * p + c) * m + i];
-                put(db(h), csv);
-                put(deg(h), csv);
+                cli_table_num(db(h), csv);
+                cli_table_num(deg(h), csv);
                 if (j->anm) {
                     double complex a = j->anm[(i * p + c) * nf + k];
-                    put(db(a), csv);
-                    put(deg(a), csv);
+                    cli_table_num(db(a), csv);
+                    cli_table_num(deg(a), csv);
                 }
             }
-            put(j->mcoh[k * p + c], csv);
+            cli_table_num(j->mcoh[k * p + c], csv);
         }
         fputc('\n', stdout);
     }
@@ -678,6 +631,112 @@ done:
     return rc;
 }
 
+/* The options of frf's own: --input, --output, --analytic, --open-loop-from. */
+static int take(void *ctx, const cli_cmd *c, int val, char *arg)
+{
+    frf_job *j = ctx;
+    switch (val) {
+    case 'i':
+        if (cli_names(c, &j->ins, &j->nin, arg))
+            return -1;
+        j->in = j->ins[0];
+        break;
+    case 'O': return cli_names(c, &j->out, &j->nout, arg);
+    case 'a': j->analytic = 1; break;
+    case 'L': j->law = arg; break;
+    }
+    return 0;
+}
+
+/* The options that do not go together: 2 after the message, else -1. */
+static int clash(const cli_cmd *c, const frf_job *j)
+{
+    const char *why = NULL;
+    if (j->nin > 1 && j->law)
+        why = "--open-loop-from takes a single --input";
+    else if (j->law && j->analytic)
+        why = "--open-loop-from and --analytic do not go together (the input is an EXC "
+              "channel)";
+    else if (j->nin > 1 && j->w.plot)
+        why = "--plot takes a single --input";
+    if (!why)
+        return -1;
+    fprintf(stderr, "%s: %s\n", c->prog, why);
+    return 2;
+}
+
+/* Several inputs: the MIMO H1 and, with --analytic, the exact response per input; then
+ * the table. */
+static int frf_mimo(frf_job *j, char *err, size_t errlen)
+{
+    if (compute_mimo(j, &j->w.b, err, errlen))
+        return -1;
+    if (j->analytic) {
+        j->anm = calloc(j->nin * j->nout * j->nfreq, sizeof *j->anm);
+        if (!j->anm)
+            return util_err(err, errlen, "out of memory");
+        for (size_t i = 0; i < j->nin; i++) {
+            double complex *an = NULL;
+            int bad = analytic(j, j->ins[i], &an, err, errlen);
+            if (!bad)
+                memcpy(j->anm + i * j->nout * j->nfreq, an, j->nout * j->nfreq * sizeof *an);
+            free(an);
+            if (bad)
+                return -1;
+        }
+    }
+    print_table_mimo(j, j->w.csv);
+    return 0;
+}
+
+/* One input: the estimates, the exact response (--analytic) or the open loop
+ * (--open-loop-from); then the table and the plot. */
+static int frf_siso(frf_job *j, char *err, size_t errlen)
+{
+    law_set law = {0};
+    std_table lstd = {0};
+    law_std lls = {0};
+    int lctl = -1, lsens[LAW_SENSORS], rc = -1;
+    j->nshow = j->nout;
+    if ((j->law && open_loop_prepare(j, j->law, &law, &lstd, &lls, &lctl, lsens, err, errlen)) ||
+        compute(j, &j->w.b, err, errlen) ||
+        (j->analytic && analytic(j, j->in, &j->an, err, errlen)) ||
+        (j->law && open_loop(j, &law, lctl, lsens, err, errlen)))
+        goto done;
+    frf_job shown = *j; /* the law's sensors and CMD are for the estimates only */
+    shown.nout = j->nshow;
+    print_table(&shown, j->w.csv);
+    rc = j->w.plot ? plot(&shown, j->w.plot, err, errlen) : 0;
+done:
+    if (j->law) {
+        law_free(&law);
+        std_free(&lstd);
+    }
+    return rc;
+}
+
+/* Release what the job holds. */
+static void frf_job_free(frf_job *j)
+{
+    an_close_all(j->rec, j->nrec);
+    an_names_free(j->out, j->nout);
+    an_names_free(j->ins, j->nin);
+    free(j->gxx);
+    free(j->gxy);
+    free(j->gyy);
+    free(j->hm);
+    free(j->mcoh);
+    free(j->anm);
+    free(j->ol);
+    free(j->rd);
+    free(j->rdl);
+    free(j->freq);
+    free(j->pxx);
+    free(j->pyy);
+    free(j->pxy);
+    free(j->an);
+}
+
 int cmd_frf(int argc, char **argv)
 {
     static const struct option opts[] = {{"input", required_argument, 0, 'i'},
@@ -692,140 +751,22 @@ int cmd_frf(int argc, char **argv)
                                          {"open-loop-from", required_argument, 0, 'L'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
+    cli_cmd cmd = {.prog = "sarec frf", .longopts = opts, .usage = frf_usage};
     frf_job j = {0};
-    an_block b;
-    an_block_defaults(&b);
-    int csv = 0, want_an = 0, c, rc = 2;
-    const char *plotfile = NULL, *lawpath = NULL;
-    law_set law = {0};
-    std_table lstd = {0};
-    law_std lls = {0};
-    int lctl = -1, lsens[LAW_SENSORS];
-    char err[UTIL_ERRLEN];
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'i':
-            if (an_names_add(&j.ins, &j.nin, optarg, err, sizeof err))
-                goto usage_err;
-            j.in = j.ins[0];
-            break;
-        case 'O':
-            if (an_names_add(&j.out, &j.nout, optarg, err, sizeof err))
-                goto usage_err;
-            break;
-        case 'b': case 'o': case 'w': case 'd':
-            if (an_block_option(&b, c, optarg, err, sizeof err))
-                goto usage_err;
-            break;
-        case 'a': want_an = 1; break;
-        case 'c': csv = 1; break;
-        case 'p': plotfile = optarg; break;
-        case 'L': lawpath = optarg; break;
-        case 'h': frf_usage(stdout); rc = 0; goto done;
-        default:
-            fprintf(stderr, "sarec frf: unknown or incomplete option '%s' (see 'sarec frf --help')\n",
-                    argv[optind - 1]);
-            goto done;
-        }
+    int rc = cli_welch_parse(&cmd, argc, argv, &j.w, take, &j);
+    if (rc < 0)
+        rc = cli_welch_check(&cmd, &j.w, optind >= argc         ? "no RUN.h5 given"
+                                         : !j.in || j.nout == 0 ? "--input and --output are required"
+                                                                : NULL);
+    if (rc < 0)
+        rc = clash(&cmd, &j);
+    if (rc < 0) {
+        char err[UTIL_ERRLEN];
+        rc = open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err) ||
+             (j.nin > 1 ? frf_mimo(&j, err, sizeof err) : frf_siso(&j, err, sizeof err));
+        if (rc)
+            fprintf(stderr, "%s: %s\n", cmd.prog, err);
     }
-    if (optind >= argc || !j.in || j.nout == 0) {
-        fprintf(stderr, "sarec frf: %s\n",
-                optind >= argc ? "no RUN.h5 given" : "--input and --output are required");
-        frf_usage(stderr);
-        goto done;
-    }
-    size_t nov;
-    if (an_block_noverlap(&b, &nov, err, sizeof err))
-        goto usage_err;
-    if (j.nin > 1 && lawpath) {
-        fprintf(stderr, "sarec frf: --open-loop-from takes a single --input\n");
-        goto done;
-    }
-    if (lawpath && want_an) {
-        fprintf(stderr, "sarec frf: --open-loop-from and --analytic do not go together (the input is an EXC channel)\n");
-        goto done;
-    }
-    if (j.nin > 1 && plotfile) {
-        fprintf(stderr, "sarec frf: --plot takes a single --input\n");
-        goto done;
-    }
-    rc = 1;
-    if (open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err)) {
-        fprintf(stderr, "sarec frf: %s\n", err);
-        goto done;
-    }
-    if (j.nin > 1) {
-        if (compute_mimo(&j, &b, err, sizeof err)) {
-            fprintf(stderr, "sarec frf: %s\n", err);
-            goto done;
-        }
-        if (want_an) {
-            j.anm = calloc(j.nin * j.nout * j.nfreq, sizeof *j.anm);
-            if (!j.anm) {
-                fprintf(stderr, "sarec frf: out of memory\n");
-                goto done;
-            }
-            for (size_t i = 0; i < j.nin; i++) {
-                double complex *a = NULL;
-                if (analytic(&j, j.ins[i], &a, err, sizeof err)) {
-                    free(a);
-                    fprintf(stderr, "sarec frf: %s\n", err);
-                    goto done;
-                }
-                memcpy(j.anm + i * j.nout * j.nfreq, a, j.nout * j.nfreq * sizeof *a);
-                free(a);
-            }
-        }
-        print_table_mimo(&j, csv);
-        rc = 0;
-        goto done;
-    }
-    j.nshow = j.nout;
-    if ((lawpath && open_loop_prepare(&j, lawpath, &law, &lstd, &lls, &lctl, lsens, err,
-                                      sizeof err)) ||
-        compute(&j, &b, err, sizeof err) ||
-        (want_an && analytic(&j, j.in, &j.an, err, sizeof err)) ||
-        (lawpath && open_loop(&j, &law, lctl, lsens, err, sizeof err))) {
-        fprintf(stderr, "sarec frf: %s\n", err);
-        goto done;
-    }
-    frf_job shown = j; /* the law's sensors and CMD are for the estimates only */
-    shown.nout = j.nshow;
-    print_table(&shown, csv);
-    if (plotfile && plot(&shown, plotfile, err, sizeof err)) {
-        fprintf(stderr, "sarec frf: %s\n", err);
-        goto done;
-    }
-    rc = 0;
-    goto done;
-usage_err:
-    fprintf(stderr, "sarec frf: %s\n", err);
-    rc = 2;
-done:
-    for (size_t i = 0; i < j.nrec; i++)
-        an_close(j.rec[i]);
-    free(j.rec);
-    an_names_free(j.out, j.nout);
-    an_names_free(j.ins, j.nin);
-    free(j.gxx);
-    free(j.gxy);
-    free(j.gyy);
-    free(j.hm);
-    free(j.mcoh);
-    free(j.anm);
-    free(j.ol);
-    free(j.rd);
-    free(j.rdl);
-    if (lawpath) {
-        law_free(&law);
-        std_free(&lstd);
-    }
-    free(j.freq);
-    free(j.pxx);
-    free(j.pyy);
-    free(j.pxy);
-    free(j.an);
+    frf_job_free(&j);
     return rc;
 }

@@ -28,6 +28,7 @@ static void psd_usage(FILE *f)
 }
 
 typedef struct psd_job {
+    cli_welch w; /* the options but --channel */
     char **names;
     size_t nn;
     an_record **rec;
@@ -37,20 +38,13 @@ typedef struct psd_job {
     double *freq; /* nfreq, Hz */
 } psd_job;
 
-/* Open the records and check they agree; on failure err names the file. */
+/* Open the records (one rate) and check they have the channels (default: every channel
+ * of the first); on failure err names the file. */
 static int open_records(psd_job *j, char **paths, size_t np, char *err, size_t errlen)
 {
-    j->rec = calloc(np, sizeof *j->rec);
-    if (!j->rec)
-        return util_err(err, errlen, "out of memory");
-    for (size_t i = 0; i < np; i++) {
-        if (an_open(&j->rec[i], paths[i], err, errlen))
+    for (size_t i = 0; i < np; i++)
+        if (an_open_add(&j->rec, &j->nrec, paths[i], err, errlen))
             return -1;
-        j->nrec++;
-        if (i > 0 && an_rate(j->rec[i]) != an_rate(j->rec[0]))
-            return util_err(err, errlen, "%s: rate %g Hz differs from %s's %g Hz", paths[i],
-                            an_rate(j->rec[i]), paths[0], an_rate(j->rec[0]));
-    }
     if (j->nn == 0) {
         for (size_t c = 0; c < an_nchannels(j->rec[0]); c++)
             if (an_names_add(&j->names, &j->nn, an_channel_name(j->rec[0], c), err, errlen))
@@ -59,37 +53,27 @@ static int open_records(psd_job *j, char **paths, size_t np, char *err, size_t e
             return util_err(err, errlen, "%s: no channels", paths[0]);
     }
     for (size_t i = 0; i < j->nrec; i++)
-        for (size_t c = 0; c < j->nn; c++)
-            if (!an_has_channel(j->rec[i], j->names[c]))
-                return util_err(err, errlen, "%s: no channel '%s'", paths[i], j->names[c]);
+        if (an_require(j->rec[i], j->names, j->nn, err, errlen))
+            return -1;
     return 0;
 }
 
 /* Compute every PSD. */
 static int compute(psd_job *j, const an_block *b, char *err, size_t errlen)
 {
-    size_t nov;
-    spec_welch *w = NULL;
-    if (an_block_noverlap(b, &nov, err, errlen) ||
-        spec_welch_create(&w, b->block, nov, b->window, b->detrend, an_rate(j->rec[0]), err,
-                          errlen))
+    spec_welch *w;
+    if (an_block_welch(b, an_rate(j->rec[0]), &w, &j->freq, err, errlen))
         return -1;
     int rc = -1;
     j->nfreq = spec_welch_nfreq(w);
     j->psd = malloc(j->nrec * j->nn * j->nfreq * sizeof *j->psd);
-    j->freq = malloc(j->nfreq * sizeof *j->freq);
-    if (!j->psd || !j->freq) {
+    if (!j->psd) {
         util_err(err, errlen, "out of memory");
         goto done;
     }
-    for (size_t k = 0; k < j->nfreq; k++)
-        j->freq[k] = spec_welch_freq(w, k);
     for (size_t i = 0; i < j->nrec; i++) {
-        if (spec_welch_nseg(w, an_samples(j->rec[i])) == 0) {
-            util_err(err, errlen, "%s: %zu samples, shorter than one block of %zu",
-                     an_path(j->rec[i]), an_samples(j->rec[i]), b->block);
+        if (an_block_fits(b, w, j->rec[i], err, errlen))
             goto done;
-        }
         for (size_t c = 0; c < j->nn; c++) {
             double *x;
             if (an_read(j->rec[i], j->names[c], &x, err, errlen))
@@ -126,8 +110,7 @@ static void stats(const psd_job *j, size_t c, size_t k, double *mean, double *sd
 /* Print the table: header, then one row per frequency line. */
 static void print_table(const psd_job *j, int csv)
 {
-    static char buf[1 << 16];
-    setvbuf(stdout, buf, _IOFBF, sizeof buf);
+    cli_table_buffer();
     int multi = j->nrec > 1;
     if (!csv) {
         printf("# PSD, one-sided, density (units^2/Hz)");
@@ -140,15 +123,9 @@ static void print_table(const psd_job *j, int csv)
     }
     printf(csv ? "freq_hz" : "%13s", "freq_hz");
     for (size_t c = 0; c < j->nn; c++) {
-        char h[300];
-        if (multi) {
-            snprintf(h, sizeof h, "%s_mean", j->names[c]);
-            csv ? printf(",%s", h) : printf(" %13s", h);
-            snprintf(h, sizeof h, "%s_std", j->names[c]);
-        } else {
-            snprintf(h, sizeof h, "%s", j->names[c]);
-        }
-        csv ? printf(",%s", h) : printf(" %13s", h);
+        cli_table_col(j->names[c], multi ? "mean" : NULL, csv);
+        if (multi)
+            cli_table_col(j->names[c], "std", csv);
     }
     printf("\n");
     for (size_t k = 0; k < j->nfreq; k++) {
@@ -156,12 +133,9 @@ static void print_table(const psd_job *j, int csv)
         for (size_t c = 0; c < j->nn; c++) {
             double m, sd;
             stats(j, c, k, &m, &sd);
-            fputc(csv ? ',' : ' ', stdout);
-            an_put_num(stdout, m, csv);
-            if (multi) {
-                fputc(csv ? ',' : ' ', stdout);
-                an_put_num(stdout, sd, csv);
-            }
+            cli_table_num(m, csv);
+            if (multi)
+                cli_table_num(sd, csv);
         }
         fputc('\n', stdout);
     }
@@ -234,6 +208,13 @@ done:
     return rc;
 }
 
+/* --channel, the option of psd's own. */
+static int take_channel(void *ctx, const cli_cmd *c, int val, char *arg)
+{
+    psd_job *j = ctx;
+    return cli_names(c, &j->names, &j->nn, arg);
+}
+
 int cmd_psd(int argc, char **argv)
 {
     static const struct option opts[] = {{"channel", required_argument, 0, 'C'},
@@ -245,61 +226,23 @@ int cmd_psd(int argc, char **argv)
                                          {"plot", required_argument, 0, 'p'},
                                          {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
+    cli_cmd cmd = {.prog = "sarec psd", .longopts = opts, .usage = psd_usage};
     psd_job j = {0};
-    an_block b;
-    an_block_defaults(&b);
-    int csv = 0, c, rc = 2;
-    const char *plotfile = NULL;
     char err[UTIL_ERRLEN];
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'C':
-            if (an_names_add(&j.names, &j.nn, optarg, err, sizeof err))
-                goto usage_err;
-            break;
-        case 'b': case 'o': case 'w': case 'd':
-            if (an_block_option(&b, c, optarg, err, sizeof err))
-                goto usage_err;
-            break;
-        case 'c': csv = 1; break;
-        case 'p': plotfile = optarg; break;
-        case 'h': psd_usage(stdout); rc = 0; goto done;
-        default:
-            fprintf(stderr, "sarec psd: unknown or incomplete option '%s' (see 'sarec psd --help')\n",
-                    argv[optind - 1]);
-            goto done;
+    int rc = cli_welch_parse(&cmd, argc, argv, &j.w, take_channel, &j);
+    if (rc < 0)
+        rc = cli_welch_check(&cmd, &j.w, optind >= argc ? "no RUN.h5 given" : NULL);
+    if (rc < 0) {
+        rc = 1;
+        if (!open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err) &&
+            !compute(&j, &j.w.b, err, sizeof err)) {
+            print_table(&j, j.w.csv);
+            rc = j.w.plot && plot(&j, j.w.plot, err, sizeof err) ? 1 : 0;
         }
+        if (rc)
+            fprintf(stderr, "%s: %s\n", cmd.prog, err);
     }
-    if (optind >= argc) {
-        fprintf(stderr, "sarec psd: no RUN.h5 given\n");
-        psd_usage(stderr);
-        goto done;
-    }
-    size_t nov;
-    if (an_block_noverlap(&b, &nov, err, sizeof err))
-        goto usage_err;
-    rc = 1;
-    if (open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err) ||
-        compute(&j, &b, err, sizeof err)) {
-        fprintf(stderr, "sarec psd: %s\n", err);
-        goto done;
-    }
-    print_table(&j, csv);
-    if (plotfile && plot(&j, plotfile, err, sizeof err)) {
-        fprintf(stderr, "sarec psd: %s\n", err);
-        goto done;
-    }
-    rc = 0;
-    goto done;
-usage_err:
-    fprintf(stderr, "sarec psd: %s\n", err);
-    rc = 2;
-done:
-    for (size_t i = 0; i < j.nrec; i++)
-        an_close(j.rec[i]);
-    free(j.rec);
+    an_close_all(j.rec, j.nrec);
     an_names_free(j.names, j.nn);
     free(j.psd);
     free(j.freq);

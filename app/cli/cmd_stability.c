@@ -114,6 +114,26 @@ static int parse_plant_args(cli_cmd *cmd, int argc, char **argv, int need_mach, 
     return -1;
 }
 
+/* What flutter and rootlocus do with the plant set, once open; the exit status. */
+typedef int (*plant_run)(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog);
+
+/* A command on one plant set: its options, the plant set opened with its models, run. */
+static int plant_command(cli_cmd *cmd, int argc, char **argv, int need_mach, plant_run run)
+{
+    plant_args a;
+    int rc = parse_plant_args(cmd, argc, argv, need_mach, &a);
+    if (rc >= 0)
+        return rc;
+    ps_set s;
+    plant_ctx ctx = {0};
+    if (open_plant(&s, argv[optind], a.popts, cmd->prog, &ctx))
+        return 1;
+    rc = run(&s, &ctx, &a, cmd->prog);
+    ps_model_free(&ctx.md);
+    ps_close(&s);
+    return rc;
+}
+
 /* ----------------------------------------------------------------- sarec flutter */
 
 static void flutter_usage(FILE *f)
@@ -181,6 +201,8 @@ static int flutter_one(const ps_set *s, plant_ctx *ctx, double mach, int refine,
     return 0;
 }
 
+static int flutter_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog);
+
 int cmd_flutter(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -189,39 +211,36 @@ int cmd_flutter(int argc, char **argv)
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     cli_cmd cmd = {.prog = "sarec flutter", .longopts = opts, .usage = flutter_usage,
                    .hint = "--help"};
-    const char *prog = cmd.prog;
-    plant_args a;
-    int stop = parse_plant_args(&cmd, argc, argv, 0, &a);
-    if (stop >= 0)
-        return stop;
-    ps_set s;
-    plant_ctx ctx = {0};
-    if (open_plant(&s, argv[optind], a.popts, prog, &ctx))
-        return 1;
-    const sarec_plant_info *in = &s.info;
-    if (a.have_mach && grid_mach(&s, a.mach) < 0)
-        note_off_grid(&s, prog, a.mach);
-    if (a.csv) {
+    return plant_command(&cmd, argc, argv, 0, flutter_run);
+}
+
+/* `sarec flutter` on the open plant set: one row per Mach, then the summary. */
+static int flutter_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog)
+{
+    const sarec_plant_info *in = &s->info;
+    if (a->have_mach && grid_mach(s, a->mach) < 0)
+        note_off_grid(s, prog, a->mach);
+    if (a->csv) {
         printf("mach,q_psf,freq_hz,mode,mode_freq0_hz,mode_state,divergence_q_psf,"
                "divergence_mode,unstable_at_q0,located\n");
     } else {
-        printf("plant set  %s (%s)\n", in->name ? in->name : "", s.source);
+        printf("plant set  %s (%s)\n", in->name ? in->name : "", s->source);
         printf("q grid     %g..%g psf, %u points; %zu states; crossings %s\n", in->q_psf[0],
-               in->q_psf[in->n_q - 1], in->n_q, s.n,
-               !a.refine ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
-               : s.api->at ? "refined on the plugin's models between grid q"
-                           : "refined on models interpolated between grid q");
+               in->q_psf[in->n_q - 1], in->n_q, s->n,
+               !a->refine ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
+               : s->api->at ? "refined on the plugin's models between grid q"
+                            : "refined on models interpolated between grid q");
         printf("\n%6s  %12s %9s %5s %9s  %-10s %12s %5s  %s\n", "Mach", "flutter psf", "freq Hz",
                "mode", "f0 Hz", "state", "diverg. psf", "mode", "unstable at q0");
     }
-    int rc = 0, n_fl = 0, n_mach = a.have_mach ? 1 : (int)in->n_mach;
+    int rc = 0, n_fl = 0, n_mach = a->have_mach ? 1 : (int)in->n_mach;
     double best_q = HUGE_VAL, best_m = 0, best_f = 0, best_f0 = 0, best_dq = HUGE_VAL, best_dm = 0;
     int best_mode = -1, n_u0 = 0;
     for (int i = 0; i < n_mach; i++) {
-        double m = a.have_mach ? a.mach : in->mach[i], f0;
+        double m = a->have_mach ? a->mach : in->mach[i], f0;
         stab_result res;
         char err[UTIL_ERRLEN];
-        if (flutter_one(&s, &ctx, m, a.refine, a.csv, &res, &f0, err, sizeof err)) {
+        if (flutter_one(s, ctx, m, a->refine, a->csv, &res, &f0, err, sizeof err)) {
             fflush(stdout);
             fprintf(stderr, "%s: %s\n", prog, err);
             rc = 1;
@@ -243,7 +262,7 @@ int cmd_flutter(int argc, char **argv)
             best_dm = m;
         }
     }
-    if (!rc && !a.csv) {
+    if (!rc && !a->csv) {
         printf("\n");
         if (best_mode >= 0)
             printf("summary: lowest flutter q %.2f psf at Mach %g (mode %d, %.3f Hz; %.3f Hz at "
@@ -257,8 +276,6 @@ int cmd_flutter(int argc, char **argv)
             printf("         %d Mach with modes already unstable at the first grid q (%g psf)\n",
                    n_u0, in->q_psf[0]);
     }
-    ps_model_free(&ctx.md);
-    ps_close(&s);
     return rc;
 }
 
@@ -320,6 +337,8 @@ done:
     return rc;
 }
 
+static int rootlocus_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog);
+
 int cmd_rootlocus(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -328,30 +347,27 @@ int cmd_rootlocus(int argc, char **argv)
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     cli_cmd cmd = {.prog = "sarec rootlocus", .longopts = opts, .usage = rootlocus_usage,
                    .hint = "--help"};
-    const char *prog = cmd.prog;
-    plant_args a;
-    int stop = parse_plant_args(&cmd, argc, argv, 1, &a);
-    if (stop >= 0)
-        return stop;
-    ps_set s;
-    plant_ctx ctx = {0};
-    if (open_plant(&s, argv[optind], a.popts, prog, &ctx))
-        return 1;
-    int off = grid_mach(&s, a.mach) < 0, rc = 1;
+    return plant_command(&cmd, argc, argv, 1, rootlocus_run);
+}
+
+/* `sarec rootlocus` on the open plant set: the tracked roots over q, and --plot. */
+static int rootlocus_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog)
+{
+    int off = grid_mach(s, a->mach) < 0, rc = 0;
     if (off)
-        note_off_grid(&s, prog, a.mach);
+        note_off_grid(s, prog, a->mach);
     stab_locus L;
     char err[UTIL_ERRLEN];
-    if (locus_at(&s, &ctx, a.mach, &L, err, sizeof err)) {
+    if (locus_at(s, ctx, a->mach, &L, err, sizeof err)) {
         fprintf(stderr, "%s: %s\n", prog, err);
-        goto done;
+        return 1;
     }
-    if (a.csv) {
+    if (a->csv) {
         printf("q_psf,mode,re,im,freq_hz,zeta\n");
     } else {
-        printf("plant set  %s (%s)\n", s.info.name ? s.info.name : "", s.source);
-        printf("Mach       %g%s; %zu modes tracked over %zu q points\n", a.mach,
-               off ? (s.api->at ? " (computed by the plugin)" : " (interpolated)") : "",
+        printf("plant set  %s (%s)\n", s->info.name ? s->info.name : "", s->source);
+        printf("Mach       %g%s; %zu modes tracked over %zu q points\n", a->mach,
+               off ? (s->api->at ? " (computed by the plugin)" : " (interpolated)") : "",
                L.n_modes, L.nq);
         printf("\n%10s %5s %14s %14s %10s %10s  %s\n", "q psf", "mode", "re 1/s", "im rad/s",
                "freq Hz", "zeta", "state at first q");
@@ -362,22 +378,18 @@ int cmd_rootlocus(int argc, char **argv)
             if (j < 0)
                 continue;
             const stab_root *r = &L.root[k * L.n + (size_t)j];
-            if (a.csv)
+            if (a->csv)
                 printf("%.10g,%zu,%.15g,%.15g,%.12g,%.12g\n", L.q[k], i + 1, r->re, r->im,
                        stab_freq_hz(r), stab_zeta(r));
             else
                 printf("%10.3f %5zu %14.6g %14.6g %10.4f %10.5f  %s\n", L.q[k], i + 1, r->re,
-                       r->im, stab_freq_hz(r), stab_zeta(r), state_name(&s, L.mode_state[i]));
+                       r->im, stab_freq_hz(r), stab_zeta(r), state_name(s, L.mode_state[i]));
         }
-    rc = 0;
-    if (a.plot && write_plot(&L, &s, a.mach, a.plot, err, sizeof err)) {
+    if (a->plot && write_plot(&L, s, a->mach, a->plot, err, sizeof err)) {
         fflush(stdout);
         fprintf(stderr, "%s: %s\n", prog, err);
         rc = 1;
     }
     stab_locus_free(&L);
-done:
-    ps_model_free(&ctx.md);
-    ps_close(&s);
     return rc;
 }
