@@ -102,45 +102,82 @@ static int open_records(frf_job *j, char **paths, size_t np, char *err, size_t e
     return 0;
 }
 
-/* Welch spectra of every record, averaged over the records. */
-static int compute(frf_job *j, const an_block *b, char *err, size_t errlen)
-{
+/* The Welch estimator at the records' rate and the spectra of one record's channel pair. */
+typedef struct frf_welch {
     spec_welch *w;
-    if (an_block_welch(b, an_rate(j->rec[0]), &w, &j->freq, err, errlen))
+    double *tx, *ty, *txy; /* nfreq: Pxx, Pyy; 2 nfreq: Pxy as (re, im) */
+} frf_welch;
+
+/* The estimator of the job's block options (its frequency lines into j); -1 with the
+ * message.  welch_close releases what was made either way. */
+static int welch_open(frf_welch *ws, frf_job *j, char *err, size_t errlen)
+{
+    memset(ws, 0, sizeof *ws);
+    if (an_block_welch(&j->w.b, an_rate(j->rec[0]), &ws->w, &j->freq, err, errlen))
         return -1;
-    size_t nf = j->nfreq = spec_welch_nfreq(w);
+    size_t nf = j->nfreq = spec_welch_nfreq(ws->w);
+    ws->tx = malloc(nf * sizeof *ws->tx);
+    ws->ty = malloc(nf * sizeof *ws->ty);
+    ws->txy = malloc(2 * nf * sizeof *ws->txy);
+    if (!ws->tx || !ws->ty || !ws->txy)
+        return util_err(err, errlen, "out of memory");
+    return 0;
+}
+
+static void welch_close(frf_welch *ws)
+{
+    free(ws->tx);
+    free(ws->ty);
+    free(ws->txy);
+    spec_welch_destroy(ws->w);
+}
+
+/* The spectra of channels x and y of record r into ws (Pxx only when pxx is set); -1 with
+ * the message naming the record. */
+static int welch_csd(frf_welch *ws, const an_record *r, const double *x, const double *y,
+                     int pxx, char *err, size_t errlen)
+{
+    if (spec_welch_csd(ws->w, x, y, an_samples(r), pxx ? ws->tx : NULL, ws->ty, ws->txy, err,
+                       errlen)) {
+        util_err_prefix(err, errlen, an_path(r));
+        return -1;
+    }
+    return 0;
+}
+
+/* Welch spectra of every record, averaged over the records. */
+static int compute(frf_job *j, char *err, size_t errlen)
+{
+    frf_welch ws;
     int rc = -1;
     double *x = NULL, *y = NULL;
-    double *tx = malloc(nf * sizeof *tx), *ty = malloc(nf * sizeof *ty);
-    double *txy = malloc(2 * nf * sizeof *txy);
+    if (welch_open(&ws, j, err, errlen))
+        goto done;
+    size_t nf = j->nfreq;
     j->pxx = calloc(nf, sizeof *j->pxx);
     j->pyy = calloc(j->nout * nf, sizeof *j->pyy);
     j->pxy = calloc(j->nout * 2 * nf, sizeof *j->pxy);
-    if (!tx || !ty || !txy || !j->pxx || !j->pyy || !j->pxy) {
+    if (!j->pxx || !j->pyy || !j->pxy) {
         util_err(err, errlen, "out of memory");
         goto done;
     }
     double g = 1.0 / (double)j->nrec;
     for (size_t i = 0; i < j->nrec; i++) {
-        size_t n = an_samples(j->rec[i]);
-        if (an_block_fits(b, w, j->rec[i], err, errlen) ||
+        if (an_block_fits(&j->w.b, ws.w, j->rec[i], err, errlen) ||
             an_read(j->rec[i], j->in, &x, err, errlen))
             goto done;
         for (size_t c = 0; c < j->nout; c++) {
-            if (an_read(j->rec[i], j->out[c], &y, err, errlen))
+            if (an_read(j->rec[i], j->out[c], &y, err, errlen) ||
+                welch_csd(&ws, j->rec[i], x, y, c == 0, err, errlen))
                 goto done;
-            if (spec_welch_csd(w, x, y, n, c == 0 ? tx : NULL, ty, txy, err, errlen)) {
-                util_err_prefix(err, errlen, an_path(j->rec[i]));
-                goto done;
-            }
             free(y);
             y = NULL;
             for (size_t k = 0; k < nf; k++) {
                 if (c == 0)
-                    j->pxx[k] += g * tx[k];
-                j->pyy[c * nf + k] += g * ty[k];
-                j->pxy[c * 2 * nf + 2 * k] += g * txy[2 * k];
-                j->pxy[c * 2 * nf + 2 * k + 1] += g * txy[2 * k + 1];
+                    j->pxx[k] += g * ws.tx[k];
+                j->pyy[c * nf + k] += g * ws.ty[k];
+                j->pxy[c * 2 * nf + 2 * k] += g * ws.txy[2 * k];
+                j->pxy[c * 2 * nf + 2 * k + 1] += g * ws.txy[2 * k + 1];
             }
         }
         free(x);
@@ -150,52 +187,45 @@ static int compute(frf_job *j, const an_block *b, char *err, size_t errlen)
 done:
     free(x);
     free(y);
-    free(tx);
-    free(ty);
-    free(txy);
-    spec_welch_destroy(w);
+    welch_close(&ws);
     return rc;
 }
 
 /* Several inputs: the Welch cross-spectral matrices Gxx, Gxy and Gyy averaged over the
  * records, then the MIMO H1 and the multiple coherence (frfmimo.h). */
-static int compute_mimo(frf_job *j, const an_block *b, char *err, size_t errlen)
+static int compute_mimo(frf_job *j, char *err, size_t errlen)
 {
-    spec_welch *w;
-    if (an_block_welch(b, an_rate(j->rec[0]), &w, &j->freq, err, errlen))
-        return -1;
-    size_t nf = j->nfreq = spec_welch_nfreq(w), m = j->nin, p = j->nout;
+    frf_welch ws;
+    size_t m = j->nin, p = j->nout;
     int rc = -1;
     double **x = calloc(m, sizeof *x), *y = NULL;
-    double *tx = malloc(nf * sizeof *tx), *ty = malloc(nf * sizeof *ty);
-    double *txy = malloc(2 * nf * sizeof *txy);
+    if (welch_open(&ws, j, err, errlen))
+        goto done;
+    size_t nf = j->nfreq;
     j->gxx = calloc(nf * m * m, sizeof *j->gxx);
     j->gxy = calloc(nf * m * p, sizeof *j->gxy);
     j->gyy = calloc(nf * p, sizeof *j->gyy);
     j->hm = malloc(nf * p * m * sizeof *j->hm);
     j->mcoh = malloc(nf * p * sizeof *j->mcoh);
-    if (!x || !tx || !ty || !txy || !j->gxx || !j->gxy || !j->gyy || !j->hm || !j->mcoh) {
+    if (!x || !j->gxx || !j->gxy || !j->gyy || !j->hm || !j->mcoh) {
         util_err(err, errlen, "out of memory");
         goto done;
     }
     double g = 1.0 / (double)j->nrec;
     for (size_t r = 0; r < j->nrec; r++) {
-        size_t n = an_samples(j->rec[r]);
-        if (an_block_fits(b, w, j->rec[r], err, errlen))
+        if (an_block_fits(&j->w.b, ws.w, j->rec[r], err, errlen))
             goto done;
         for (size_t i = 0; i < m; i++)
             if (an_read(j->rec[r], j->ins[i], &x[i], err, errlen))
                 goto done;
         for (size_t i = 0; i < m; i++)
             for (size_t l = i; l < m; l++) {
-                if (spec_welch_csd(w, x[i], x[l], n, tx, ty, txy, err, errlen)) {
-                    util_err_prefix(err, errlen, an_path(j->rec[r]));
+                if (welch_csd(&ws, j->rec[r], x[i], x[l], 1, err, errlen))
                     goto done;
-                }
                 for (size_t k = 0; k < nf; k++) {
-                    double complex v = txy[2 * k] + I * txy[2 * k + 1];
+                    double complex v = ws.txy[2 * k] + I * ws.txy[2 * k + 1];
                     if (l == i) {
-                        j->gxx[(k * m + i) * m + i] += g * tx[k];
+                        j->gxx[(k * m + i) * m + i] += g * ws.tx[k];
                     } else {
                         j->gxx[(k * m + i) * m + l] += g * v;
                         j->gxx[(k * m + l) * m + i] += g * conj(v);
@@ -206,14 +236,12 @@ static int compute_mimo(frf_job *j, const an_block *b, char *err, size_t errlen)
             if (an_read(j->rec[r], j->out[c], &y, err, errlen))
                 goto done;
             for (size_t i = 0; i < m; i++) {
-                if (spec_welch_csd(w, x[i], y, n, NULL, ty, txy, err, errlen)) {
-                    util_err_prefix(err, errlen, an_path(j->rec[r]));
+                if (welch_csd(&ws, j->rec[r], x[i], y, 0, err, errlen))
                     goto done;
-                }
                 for (size_t k = 0; k < nf; k++) {
-                    j->gxy[(k * m + i) * p + c] += g * (txy[2 * k] + I * txy[2 * k + 1]);
+                    j->gxy[(k * m + i) * p + c] += g * (ws.txy[2 * k] + I * ws.txy[2 * k + 1]);
                     if (i == 0)
-                        j->gyy[k * p + c] += g * ty[k];
+                        j->gyy[k * p + c] += g * ws.ty[k];
                 }
             }
             free(y);
@@ -231,10 +259,7 @@ done:
             free(x[i]);
     free(x);
     free(y);
-    free(tx);
-    free(ty);
-    free(txy);
-    spec_welch_destroy(w);
+    welch_close(&ws);
     return rc;
 }
 
@@ -669,7 +694,7 @@ static int clash(const cli_cmd *c, const frf_job *j)
  * the table. */
 static int frf_mimo(frf_job *j, char *err, size_t errlen)
 {
-    if (compute_mimo(j, &j->w.b, err, errlen))
+    if (compute_mimo(j, err, errlen))
         return -1;
     if (j->analytic) {
         j->anm = calloc(j->nin * j->nout * j->nfreq, sizeof *j->anm);
@@ -699,7 +724,7 @@ static int frf_siso(frf_job *j, char *err, size_t errlen)
     int lctl = -1, lsens[LAW_SENSORS], rc = -1;
     j->nshow = j->nout;
     if ((j->law && open_loop_prepare(j, j->law, &law, &lstd, &lls, &lctl, lsens, err, errlen)) ||
-        compute(j, &j->w.b, err, errlen) ||
+        compute(j, err, errlen) ||
         (j->analytic && analytic(j, j->in, &j->an, err, errlen)) ||
         (j->law && open_loop(j, &law, lctl, lsens, err, errlen)))
         goto done;
