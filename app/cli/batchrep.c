@@ -117,6 +117,16 @@ static void num(FILE *f, double v, int sep)
         fputc(sep, f);
 }
 
+/* The first two CSV fields of case k, its id and its settings, each with its comma. */
+static void case_fields(FILE *f, const bp_plan *p, size_t k)
+{
+    char id[16], s[1024];
+    bp_case_id(k, id, sizeof id);
+    bp_case_settings(p, k, 0, s, sizeof s);
+    fprintf(f, "%s,", id);
+    cli_csv_field(f, s, ',');
+}
+
 static FILE *open_out(const brep_opts *o, const char *stem, const char *tail, char *path,
                       size_t len, char *err, size_t errlen)
 {
@@ -404,11 +414,7 @@ int brep_write(const bp_plan *p, const size_t *cases, size_t n, const br_result 
     fprintf(f, "case,settings,file,outcome,diverged_at_s,diverged_channel,status,wall_s,ran\n");
     for (size_t i = 0; i < n; i++) {
         const br_result *r = &res[cases[i]];
-        char id[16], s[1024];
-        bp_case_id(cases[i], id, sizeof id);
-        bp_case_settings(p, cases[i], 0, s, sizeof s);
-        fprintf(f, "%s,", id);
-        cli_csv_field(f, s, ',');
+        case_fields(f, p, cases[i]);
         cli_csv_field(f, o->rec_show[cases[i]] ? o->rec_show[cases[i]] : "", ',');
         cli_csv_field(f, r->outcome, ',');
         num(f, r->diverged_at, ',');
@@ -427,11 +433,7 @@ int brep_write(const bp_plan *p, const size_t *cases, size_t n, const br_result 
     fprintf(f, "\n");
     for (size_t i = 0; i < n; i++) {
         const br_result *r = &res[cases[i]];
-        char id[16], s[1024];
-        bp_case_id(cases[i], id, sizeof id);
-        bp_case_settings(p, cases[i], 0, s, sizeof s);
-        fprintf(f, "%s,", id);
-        cli_csv_field(f, s, ',');
+        case_fields(f, p, cases[i]);
         cli_csv_field(f, r->outcome, ',');
         num(f, r->diverged_at, nc ? ',' : '\n');
         for (size_t j = 0; j < nc; j++)
@@ -599,58 +601,64 @@ static int read_index(merge *m, const char *dir, const char *name, int K, const 
     return rc;
 }
 
-int brep_merge(char **dirs, size_t ndirs, const char *out_dir, char **psd, size_t npsd,
-               int csv, char *err, size_t errlen)
+/* The plan copies of the dirs: the first parsed into m->plan, the others the same text.
+ * 0, or -1 with the message. */
+static int merge_plan(merge *m, char **dirs, size_t ndirs, char *err, size_t errlen)
 {
-    merge m;
-    memset(&m, 0, sizeof m);
-    int rc = 2;
     char *text0 = NULL;
     size_t len0 = 0;
-    for (size_t i = 0; i < ndirs; i++) {
+    int rc = 0;
+    for (size_t i = 0; i < ndirs && !rc; i++) {
         char path[4096];
         size_t len;
         snprintf(path, sizeof path, "%s/%s", dirs[i], BREP_PLAN_COPY);
         char *t = slurp(path, &len);
         if (!t) {
-            util_err(err, errlen, "%s: %s (not a batch out dir)", path, strerror(errno));
-            goto done;
-        }
-        if (i == 0) {
+            rc = util_err(err, errlen, "%s: %s (not a batch out dir)", path, strerror(errno));
+        } else if (i == 0) {
             text0 = t;
             len0 = len;
-            if (bp_parse(&m.plan, path, t, len, err, errlen))
-                goto done;
-            continue;
-        }
-        int diff = len != len0 || memcmp(t, text0, len);
-        free(t);
-        if (diff) {
-            util_err(err, errlen, "%s: a different plan than %s/%s", path, dirs[0], BREP_PLAN_COPY);
-            goto done;
+            rc = bp_parse(&m->plan, path, t, len, err, errlen);
+        } else {
+            if (len != len0 || memcmp(t, text0, len))
+                rc = util_err(err, errlen, "%s: a different plan than %s/%s", path, dirs[0],
+                              BREP_PLAN_COPY);
+            free(t);
         }
     }
-    size_t nc = m.plan.ncases;
-    m.res = calloc(nc, sizeof *m.res);
-    m.path = calloc(nc, sizeof *m.path);
-    m.show = calloc(nc, sizeof *m.show);
-    m.seen_in = calloc(nc, 1);
-    size_t *all = calloc(nc + 1, sizeof *all);
-    if (!m.res || !m.path || !m.show || !m.seen_in || !all) {
-        free(all);
-        util_err(err, errlen, "out of memory");
-        goto done;
-    }
+    free(text0);
+    return rc;
+}
+
+/* Shard K of N in file name of dir (index-K-of-N.csv): one N for all, no shard twice,
+ * then its rows.  0, or -1 with the message. */
+static int merge_shard(merge *m, const char *dir, const char *name, int K, int N,
+                       const char *out_real, char *err, size_t errlen)
+{
+    char here[4096];
+    snprintf(here, sizeof here, "%s/%s", dir, name);
+    if (m->N && N != m->N)
+        return util_err(err, errlen, "%s: %d shards, %s has %d", here, N,
+                        m->shard_in[1] ? m->shard_in[1] : "another index", m->N);
+    m->N = N;
+    if (m->shard_in[K])
+        return util_err(err, errlen, "%s: shard %d/%d overlaps %s", here, K, N, m->shard_in[K]);
+    if (!(m->shard_in[K] = strdup(here)))
+        return util_err(err, errlen, "out of memory");
+    return read_index(m, dir, name, K, out_real, err, errlen);
+}
+
+/* Every shard index in the dirs; their count into *nfiles.  0, or -1 with the message. */
+static int merge_shards(merge *m, char **dirs, size_t ndirs, const char *out_dir, int *nfiles,
+                        char *err, size_t errlen)
+{
     char out_real[PATH_MAX];
     int have_out = realpath(out_dir, out_real) != NULL;
-    int nshard_files = 0;
-    for (size_t i = 0; i < ndirs && rc == 2; i++) {
+    *nfiles = 0;
+    for (size_t i = 0; i < ndirs; i++) {
         DIR *d = opendir(dirs[i]);
-        if (!d) {
-            util_err(err, errlen, "%s: %s", dirs[i], strerror(errno));
-            free(all);
-            goto done;
-        }
+        if (!d)
+            return util_err(err, errlen, "%s: %s", dirs[i], strerror(errno));
         struct dirent *de;
         int bad = 0;
         while ((de = readdir(d)) && !bad) {
@@ -658,45 +666,72 @@ int brep_merge(char **dirs, size_t ndirs, const char *out_dir, char **psd, size_
             if (sscanf(de->d_name, "index-%d-of-%d.csv%n", &K, &N, &end) != 2 ||
                 de->d_name[end] || N < 1 || K < 1 || K > N || N >= 4096)
                 continue;
-            char here[4096];
-            snprintf(here, sizeof here, "%s/%s", dirs[i], de->d_name);
-            if (m.N && N != m.N)
-                bad = util_err(err, errlen, "%s: %d shards, %s has %d", here, N,
-                               m.shard_in[1] ? m.shard_in[1] : "another index", m.N);
-            else if ((m.N = N), m.shard_in[K])
-                bad = util_err(err, errlen, "%s: shard %d/%d overlaps %s", here, K, N,
-                               m.shard_in[K]);
-            else if (!(m.shard_in[K] = strdup(here)))
-                bad = util_err(err, errlen, "out of memory");
-            else
-                bad = read_index(&m, dirs[i], de->d_name, K, have_out ? out_real : NULL, err,
-                                 errlen);
-            nshard_files++;
+            bad = merge_shard(m, dirs[i], de->d_name, K, N, have_out ? out_real : NULL, err,
+                              errlen);
+            (*nfiles)++;
         }
         closedir(d);
-        if (bad) {
-            free(all);
-            goto done;
-        }
+        if (bad)
+            return -1;
     }
-    if (!m.N) {
-        util_err(err, errlen, "%s: no shard index (index-K-of-N.csv)", dirs[0]);
-        free(all);
-        goto done;
-    }
-    size_t missing = 0, first = 0;
+    if (!m->N)
+        return util_err(err, errlen, "%s: no shard index (index-K-of-N.csv)", dirs[0]);
+    return 0;
+}
+
+/* 0 when every case of the plan was read, else -1 naming the first missing. */
+static int merge_complete(const merge *m, char *err, size_t errlen)
+{
+    size_t nc = m->plan.ncases, missing = 0, first = 0;
     for (size_t k = 0; k < nc; k++)
-        if (!m.seen_in[k] && !missing++)
+        if (!m->seen_in[k] && !missing++)
             first = k;
-    if (missing) {
-        char id[16];
-        bp_case_id(first, id, sizeof id);
-        int K = (int)(first % (size_t)m.N) + 1;
-        util_err(err, errlen, "%zu of %zu cases missing, the first %s (shard %d/%d%s)", missing,
-                 nc, id, K, m.N, m.shard_in[K] ? "" : ": no index");
-        free(all);
+    if (!missing)
+        return 0;
+    char id[16];
+    bp_case_id(first, id, sizeof id);
+    int K = (int)(first % (size_t)m->N) + 1;
+    return util_err(err, errlen, "%zu of %zu cases missing, the first %s (shard %d/%d%s)",
+                    missing, nc, id, K, m->N, m->shard_in[K] ? "" : ": no index");
+}
+
+static void merge_free(merge *m)
+{
+    for (size_t k = 0; m->path && k < m->plan.ncases; k++) {
+        free(m->path[k]);
+        free(m->show[k]);
+    }
+    for (int i = 0; i < 4096; i++)
+        free(m->shard_in[i]);
+    free(m->path);
+    free(m->show);
+    free(m->res);
+    free(m->seen_in);
+    bp_free(&m->plan);
+}
+
+int brep_merge(char **dirs, size_t ndirs, const char *out_dir, char **psd, size_t npsd,
+               int csv, char *err, size_t errlen)
+{
+    merge m;
+    memset(&m, 0, sizeof m);
+    int rc = 2, nfiles = 0;
+    size_t *all = NULL;
+    if (merge_plan(&m, dirs, ndirs, err, errlen))
+        goto done;
+    size_t nc = m.plan.ncases;
+    m.res = calloc(nc, sizeof *m.res);
+    m.path = calloc(nc, sizeof *m.path);
+    m.show = calloc(nc, sizeof *m.show);
+    m.seen_in = calloc(nc, 1);
+    all = calloc(nc + 1, sizeof *all);
+    if (!m.res || !m.path || !m.show || !m.seen_in || !all) {
+        util_err(err, errlen, "out of memory");
         goto done;
     }
+    if (merge_shards(&m, dirs, ndirs, out_dir, &nfiles, err, errlen) ||
+        merge_complete(&m, err, errlen))
+        goto done;
     int failed = 0;
     for (size_t k = 0; k < nc; k++) {
         all[k] = k;
@@ -705,27 +740,15 @@ int brep_merge(char **dirs, size_t ndirs, const char *out_dir, char **psd, size_
     brep_opts o = {.dir = out_dir, .suffix = "", .rec_path = m.path, .rec_show = m.show,
                    .psd = psd, .npsd = npsd, .csv = csv, .print = 1};
     if (brep_write(&m.plan, all, nc, m.res, &o, err, errlen)) {
-        free(all);
         rc = 1;
         goto done;
     }
-    printf("merged %d shard indexes, %zu cases%s -> %s/index.csv\n", nshard_files, nc,
+    printf("merged %d shard indexes, %zu cases%s -> %s/index.csv\n", nfiles, nc,
            failed ? " (some not completed)" : "", out_dir);
-    free(all);
     err[0] = 0;
     rc = failed;
 done:
-    free(text0);
-    for (size_t k = 0; m.path && k < m.plan.ncases; k++) {
-        free(m.path[k]);
-        free(m.show[k]);
-    }
-    for (int i = 0; i < 4096; i++)
-        free(m.shard_in[i]);
-    free(m.path);
-    free(m.show);
-    free(m.res);
-    free(m.seen_in);
-    bp_free(&m.plan);
+    free(all);
+    merge_free(&m);
     return rc;
 }
