@@ -49,14 +49,6 @@ static int split(const char *line, char *buf, char **w, int cap)
     }
 }
 
-static int num_ok(const char *s)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    return end != s && !*end && !errno && isfinite(v);
-}
-
 /* Check one option value the way `sarec run` does. */
 static int check_opt(const char *opt, const char *arg, char *err, size_t errlen)
 {
@@ -115,6 +107,142 @@ static const char *list_opt(const char *key)
     return NULL;
 }
 
+/* seeds 0 1 2 | seeds count N | seeds clock N: the seed axis. */
+static int axis_seeds(bp_plan *p, int line, char **w, int n, char *err, size_t errlen)
+{
+    if (p->seed_axis >= 0)
+        return util_err(err, errlen, "second seeds axis");
+    bp_axis *a = new_axis(p, w[0], "seed", line);
+    if (!a)
+        return util_err(err, errlen, "out of memory");
+    p->seed_axis = (int)(p->naxes - 1);
+    if (!strcmp(w[1], "count") || !strcmp(w[1], "clock")) {
+        char *end;
+        long c = n == 3 ? strtol(w[2], &end, 10) : 0;
+        if (n != 3 || *end || c <= 0 || c > 100000)
+            return util_err(err, errlen, "seeds %s wants one count > 0", w[1]);
+        for (long i = 0; i < c; i++) {
+            char s[32];
+            snprintf(s, sizeof s, "%ld", i);
+            if (add_value(a, w[1][1] == 'l' ? "clock" : s, "--seed",
+                          w[1][1] == 'l' ? "clock" : s, NULL, NULL))
+                return util_err(err, errlen, "out of memory");
+        }
+        return 0;
+    }
+    for (int i = 1; i < n; i++) {
+        if (check_opt("--seed", w[i], err, errlen) || !strcmp(w[i], "clock"))
+            return util_err(err, errlen, "seed '%s': not a non-negative integer", w[i]);
+        if (add_value(a, w[i], "--seed", w[i], NULL, NULL))
+            return util_err(err, errlen, "out of memory");
+    }
+    return 0;
+}
+
+/* point M:Q ...: Mach and q together. */
+static int axis_point(bp_plan *p, int line, char **w, int n, char *err, size_t errlen)
+{
+    bp_axis *a = new_axis(p, w[0], "point", line);
+    if (!a)
+        return util_err(err, errlen, "out of memory");
+    for (int i = 1; i < n; i++) {
+        char m[64], q[64];
+        double v;
+        const char *c = strchr(w[i], ':');
+        if (!c || c - w[i] >= (long)sizeof m || strlen(c + 1) >= sizeof q)
+            return util_err(err, errlen, "point '%s': want MACH:Q", w[i]);
+        snprintf(m, sizeof m, "%.*s", (int)(c - w[i]), w[i]);
+        snprintf(q, sizeof q, "%s", c + 1);
+        if (util_parse_double(m, &v) || util_parse_double(q, &v))
+            return util_err(err, errlen, "point '%s': want MACH:Q (two numbers)", w[i]);
+        if (add_value(a, w[i], "--mach", m, "--q", q))
+            return util_err(err, errlen, "out of memory");
+    }
+    return 0;
+}
+
+/* mach, q, gridpoint, law1, law2: one `sarec run` option opt per value. */
+static int axis_list(bp_plan *p, int line, const char *opt, char **w, int n, char *err,
+                     size_t errlen)
+{
+    bp_axis *a = new_axis(p, w[0], w[0], line);
+    if (!a)
+        return util_err(err, errlen, "out of memory");
+    for (int i = 1; i < n; i++) {
+        if (check_opt(opt, w[i], err, errlen))
+            return -1;
+        if (add_value(a, w[i], opt, w[i], NULL, NULL))
+            return util_err(err, errlen, "out of memory");
+    }
+    return 0;
+}
+
+/* set NAME=V1,V2,... | at T:NAME=V1,V2,...: one flag, its values. */
+static int axis_flag(bp_plan *p, int line, char **w, int n, char *err, size_t errlen)
+{
+    const char *key = w[0];
+    if (n != 2)
+        return util_err(err, errlen, "%s wants one %s=V1,V2,... (one axis per line)", key,
+                        key[0] == 's' ? "NAME" : "T:NAME");
+    const char *eq = strchr(w[1], '=');
+    if (!eq || !eq[1])
+        return util_err(err, errlen, "%s '%s': empty axis (want %s=V1,V2,...)", key, w[1],
+                        key[0] == 's' ? "NAME" : "T:NAME");
+    char label[80];
+    snprintf(label, sizeof label, "%.*s", (int)(eq - w[1]), w[1]);
+    bp_axis *a = new_axis(p, key, label, line);
+    if (!a)
+        return util_err(err, errlen, "out of memory");
+    char *vals = sdup(eq + 1), *save = NULL;
+    if (!vals)
+        return util_err(err, errlen, "out of memory");
+    int rc = 0;
+    for (char *v = strtok_r(vals, ",", &save); v && !rc; v = strtok_r(NULL, ",", &save)) {
+        char arg[256];
+        snprintf(arg, sizeof arg, "%s=%s", label, v);
+        rc = check_opt(key[0] == 's' ? "--set" : "--at", arg, err, errlen);
+        if (!rc && add_value(a, v, key[0] == 's' ? "--set" : "--at", arg, NULL, NULL))
+            rc = util_err(err, errlen, "out of memory");
+    }
+    free(vals);
+    if (!rc && a->n == 0)
+        return util_err(err, errlen, "%s '%s': empty axis", key, w[1]);
+    return rc;
+}
+
+/* axis --OPTION V1 V2 ...: any other `sarec run` option with a value. */
+static int axis_option(bp_plan *p, int line, char **w, int n, char *err, size_t errlen)
+{
+    static const char *const banned[] = {"--out", "--force", "--quiet", "--help", "--seed"};
+    if (strncmp(w[1], "--", 2))
+        return util_err(err, errlen, "axis wants --OPTION V1 V2 ..., got '%s'", w[1]);
+    for (size_t i = 0; i < sizeof banned / sizeof banned[0]; i++)
+        if (!strcmp(w[1], banned[i]))
+            return util_err(err, errlen, "axis %s: not allowed in a plan%s", w[1],
+                            i == 4 ? " (use seeds)" : "");
+    if (n < 3)
+        return util_err(err, errlen, "empty axis '%s'", w[1]);
+    bp_axis *a = new_axis(p, w[0], w[1] + 2, line);
+    if (!a)
+        return util_err(err, errlen, "out of memory");
+    char *opt_s = sdup(w[1]);
+    if (!opt_s)
+        return util_err(err, errlen, "out of memory");
+    snprintf(a->key, sizeof a->key, "axis");
+    for (int i = 2; i < n; i++) {
+        if (check_opt(opt_s, w[i], err, errlen) ||
+            add_value(a, w[i], NULL, w[i], NULL, NULL)) {
+            free(opt_s);
+            return -1;
+        }
+        a->v[a->n - 1].opt[0] = NULL; /* set below, from the owned copy */
+    }
+    /* the option string is owned by the first value's show-independent slot */
+    for (size_t i = 0; i < a->n; i++)
+        a->v[i].opt[0] = opt_s;
+    return 0;
+}
+
 /* One axis line: key and its words.  0 or -1 (err without the PLAN:LINE prefix). */
 static int parse_axis(bp_plan *p, int line, char **w, int n, char *err, size_t errlen)
 {
@@ -126,126 +254,17 @@ static int parse_axis(bp_plan *p, int line, char **w, int n, char *err, size_t e
                             p->axes[i].line);
     if (n < 2)
         return util_err(err, errlen, "empty axis '%s'", key);
-    bp_axis *a;
-    if (!strcmp(key, "seeds")) {
-        if (p->seed_axis >= 0)
-            return util_err(err, errlen, "second seeds axis");
-        a = new_axis(p, key, "seed", line);
-        if (!a)
-            return util_err(err, errlen, "out of memory");
-        p->seed_axis = (int)(p->naxes - 1);
-        if (!strcmp(w[1], "count") || !strcmp(w[1], "clock")) {
-            char *end;
-            long c = n == 3 ? strtol(w[2], &end, 10) : 0;
-            if (n != 3 || *end || c <= 0 || c > 100000)
-                return util_err(err, errlen, "seeds %s wants one count > 0", w[1]);
-            for (long i = 0; i < c; i++) {
-                char s[32];
-                snprintf(s, sizeof s, "%ld", i);
-                if (add_value(a, w[1][1] == 'l' ? "clock" : s, "--seed",
-                              w[1][1] == 'l' ? "clock" : s, NULL, NULL))
-                    return util_err(err, errlen, "out of memory");
-            }
-            return 0;
-        }
-        for (int i = 1; i < n; i++) {
-            if (check_opt("--seed", w[i], err, errlen) || !strcmp(w[i], "clock"))
-                return util_err(err, errlen, "seed '%s': not a non-negative integer", w[i]);
-            if (add_value(a, w[i], "--seed", w[i], NULL, NULL))
-                return util_err(err, errlen, "out of memory");
-        }
-        return 0;
-    }
-    if (!strcmp(key, "point")) {
-        a = new_axis(p, key, "point", line);
-        if (!a)
-            return util_err(err, errlen, "out of memory");
-        for (int i = 1; i < n; i++) {
-            char m[64], q[64];
-            const char *c = strchr(w[i], ':');
-            if (!c || c - w[i] >= (long)sizeof m || strlen(c + 1) >= sizeof q)
-                return util_err(err, errlen, "point '%s': want MACH:Q", w[i]);
-            snprintf(m, sizeof m, "%.*s", (int)(c - w[i]), w[i]);
-            snprintf(q, sizeof q, "%s", c + 1);
-            if (!num_ok(m) || !num_ok(q))
-                return util_err(err, errlen, "point '%s': want MACH:Q (two numbers)", w[i]);
-            if (add_value(a, w[i], "--mach", m, "--q", q))
-                return util_err(err, errlen, "out of memory");
-        }
-        return 0;
-    }
     const char *opt = list_opt(key);
-    if (opt) {
-        a = new_axis(p, key, key, line);
-        if (!a)
-            return util_err(err, errlen, "out of memory");
-        for (int i = 1; i < n; i++) {
-            if (check_opt(opt, w[i], err, errlen))
-                return -1;
-            if (add_value(a, w[i], opt, w[i], NULL, NULL))
-                return util_err(err, errlen, "out of memory");
-        }
-        return 0;
-    }
-    if (!strcmp(key, "set") || !strcmp(key, "at")) {
-        if (n != 2)
-            return util_err(err, errlen, "%s wants one %s=V1,V2,... (one axis per line)", key,
-                            key[0] == 's' ? "NAME" : "T:NAME");
-        const char *eq = strchr(w[1], '=');
-        if (!eq || !eq[1])
-            return util_err(err, errlen, "%s '%s': empty axis (want %s=V1,V2,...)", key, w[1],
-                            key[0] == 's' ? "NAME" : "T:NAME");
-        char label[80];
-        snprintf(label, sizeof label, "%.*s", (int)(eq - w[1]), w[1]);
-        a = new_axis(p, key, label, line);
-        if (!a)
-            return util_err(err, errlen, "out of memory");
-        char *vals = sdup(eq + 1), *save = NULL;
-        if (!vals)
-            return util_err(err, errlen, "out of memory");
-        int rc = 0;
-        for (char *v = strtok_r(vals, ",", &save); v && !rc; v = strtok_r(NULL, ",", &save)) {
-            char arg[256];
-            snprintf(arg, sizeof arg, "%s=%s", label, v);
-            rc = check_opt(key[0] == 's' ? "--set" : "--at", arg, err, errlen);
-            if (!rc && add_value(a, v, key[0] == 's' ? "--set" : "--at", arg, NULL, NULL))
-                rc = util_err(err, errlen, "out of memory");
-        }
-        free(vals);
-        if (!rc && a->n == 0)
-            return util_err(err, errlen, "%s '%s': empty axis", key, w[1]);
-        return rc;
-    }
-    if (!strcmp(key, "axis")) {
-        static const char *const banned[] = {"--out", "--force", "--quiet", "--help", "--seed"};
-        if (strncmp(w[1], "--", 2))
-            return util_err(err, errlen, "axis wants --OPTION V1 V2 ..., got '%s'", w[1]);
-        for (size_t i = 0; i < sizeof banned / sizeof banned[0]; i++)
-            if (!strcmp(w[1], banned[i]))
-                return util_err(err, errlen, "axis %s: not allowed in a plan%s", w[1],
-                                i == 4 ? " (use seeds)" : "");
-        if (n < 3)
-            return util_err(err, errlen, "empty axis '%s'", w[1]);
-        a = new_axis(p, key, w[1] + 2, line);
-        if (!a)
-            return util_err(err, errlen, "out of memory");
-        char *opt_s = sdup(w[1]);
-        if (!opt_s)
-            return util_err(err, errlen, "out of memory");
-        snprintf(a->key, sizeof a->key, "axis");
-        for (int i = 2; i < n; i++) {
-            if (check_opt(opt_s, w[i], err, errlen) ||
-                add_value(a, w[i], NULL, w[i], NULL, NULL)) {
-                free(opt_s);
-                return -1;
-            }
-            a->v[a->n - 1].opt[0] = NULL; /* set below, from the owned copy */
-        }
-        /* the option string is owned by the first value's show-independent slot */
-        for (size_t i = 0; i < a->n; i++)
-            a->v[i].opt[0] = opt_s;
-        return 0;
-    }
+    if (!strcmp(key, "seeds"))
+        return axis_seeds(p, line, w, n, err, errlen);
+    if (!strcmp(key, "point"))
+        return axis_point(p, line, w, n, err, errlen);
+    if (opt)
+        return axis_list(p, line, opt, w, n, err, errlen);
+    if (!strcmp(key, "set") || !strcmp(key, "at"))
+        return axis_flag(p, line, w, n, err, errlen);
+    if (!strcmp(key, "axis"))
+        return axis_option(p, line, w, n, err, errlen);
     return util_err(err, errlen, "unknown key '%s' (see sarec(1), PLAN FILES)", key);
 }
 

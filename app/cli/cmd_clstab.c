@@ -187,10 +187,13 @@ static int parse_cl_args(cli_cmd *cmd, int argc, char **argv, int sigma, cl_args
     if (c != CLI_END)
         return cli_stop_status(c);
     a->h = 1.0 / a->rate;
-    const char *missing = !a->law ? "--law FILE is required"
-                          : !sigma && !a->have_mach ? "--mach M is required"
-                          : sigma && !(a->have_mach && a->have_q) ? "--mach M and --q Q are required"
-                                                                   : NULL;
+    const char *missing = NULL;
+    if (!a->law)
+        missing = "--law FILE is required";
+    else if (!sigma && !a->have_mach)
+        missing = "--mach M is required";
+    else if (sigma && !(a->have_mach && a->have_q))
+        missing = "--mach M and --q Q are required";
     return cli_one_plant(cmd, argc, missing) ? 2 : -1;
 }
 

@@ -780,9 +780,10 @@ int cmd_frf(int argc, char **argv)
     frf_job j = {0};
     int rc = cli_welch_parse(&cmd, argc, argv, &j.w, take, &j);
     if (rc < 0)
-        rc = cli_welch_check(&cmd, &j.w, optind >= argc         ? "no RUN.h5 given"
-                                         : !j.in || j.nout == 0 ? "--input and --output are required"
-                                                                : NULL);
+        rc = cli_welch_check(&cmd, &j.w,
+                             optind >= argc         ? "no RUN.h5 given"
+                             : !j.in || j.nout == 0 ? "--input and --output are required"
+                                                    : NULL);
     if (rc < 0)
         rc = clash(&cmd, &j);
     if (rc < 0) {

@@ -227,7 +227,8 @@ static int flutter_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, con
         printf("plant set  %s (%s)\n", in->name ? in->name : "", s->source);
         printf("q grid     %g..%g psf, %u points; %zu states; crossings %s\n", in->q_psf[0],
                in->q_psf[in->n_q - 1], in->n_q, s->n,
-               !a->refine ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
+               !a->refine
+                   ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
                : s->api->at ? "refined on the plugin's models between grid q"
                             : "refined on models interpolated between grid q");
         printf("\n%6s  %12s %9s %5s %9s  %-10s %12s %5s  %s\n", "Mach", "flutter psf", "freq Hz",

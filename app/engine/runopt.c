@@ -120,6 +120,142 @@ static int check_values(const ro_opts *o, char *err, size_t errlen)
     return 0;
 }
 
+/* "invalid value 'ARG' for --NAME" for option c; -1. */
+static int bad_number(int c, const char *arg, char *err, size_t errlen)
+{
+    return util_err(err, errlen, "invalid value '%s' for --%s", arg, opt_name(c));
+}
+
+/* --seed N|clock (N a whole number >= 0) into cfg. */
+static int parse_seed(eng_config *cfg, const char *arg, char *err, size_t errlen)
+{
+    if (!strcmp(arg, "clock")) {
+        cfg->seed = rng_clock_seed();
+        cfg->seed_clock = 1;
+        return 0;
+    }
+    char *end;
+    errno = 0;
+    cfg->seed = strtoull(arg, &end, 10);
+    if (end == arg || *end || errno || arg[0] == '-')
+        return bad_number('s', arg, err, errlen);
+    cfg->seed_clock = 0;
+    return 0;
+}
+
+/* --point IM,IQ (grid indices, 0-based) into cfg. */
+static int parse_point(eng_config *cfg, const char *arg, char *err, size_t errlen)
+{
+    char tail;
+    if (sscanf(arg, "%d,%d%c", &cfg->point_im, &cfg->point_iq, &tail) != 2 ||
+        cfg->point_im < 0 || cfg->point_iq < 0)
+        return util_err(err, errlen, "--point wants IM,IQ (two indices), got '%s'", arg);
+    return 0;
+}
+
+/* --q-ramp Q0:Q1:T (psf, psf, s) into cfg. */
+static int parse_ramp(eng_config *cfg, const char *arg, char *err, size_t errlen)
+{
+    char tail;
+    if (sscanf(arg, "%lf:%lf:%lf%c", &cfg->ramp_q0, &cfg->ramp_q1, &cfg->ramp_t, &tail) != 3 ||
+        !isfinite(cfg->ramp_q0) || !isfinite(cfg->ramp_q1) || !isfinite(cfg->ramp_t) ||
+        cfg->ramp_q0 < 0 || cfg->ramp_q1 < 0 || cfg->ramp_t < 0)
+        return util_err(err, errlen,
+                        "--q-ramp wants Q0:Q1:T (psf, psf, s; none negative), got '%s'", arg);
+    cfg->ramp = 1;
+    return 0;
+}
+
+/* --turb MODEL: the flags turb=on and turb_sel=MODEL. */
+static int add_turb(eng_config *cfg, const char *arg, char *err, size_t errlen)
+{
+    const char *sel = turb_sel_of(arg, err, errlen);
+    if (!sel)
+        return -1;
+    if (cfg->n_set + 2 > ENG_MAX_SET)
+        return util_err(err, errlen, "too many --set/--turb options");
+    cfg->set[cfg->n_set++] = "turb=on";
+    cfg->set[cfg->n_set++] = sel;
+    return 0;
+}
+
+/* A number option c: arg into *v, which must be > 0 (positive) or else just finite. */
+static int number(int c, const char *arg, int positive, double *v, char *err, size_t errlen)
+{
+    if (util_parse_double(arg, v) || (positive && *v <= 0))
+        return bad_number(c, arg, err, errlen);
+    return 0;
+}
+
+/* --pace X (X >= 0; 0 as fast as possible, the engine's default) into cfg. */
+static int parse_pace(eng_config *cfg, const char *arg, char *err, size_t errlen)
+{
+    double v;
+    if (util_parse_double(arg, &v) || v < 0)
+        return bad_number('a', arg, err, errlen);
+    cfg->pace = v > 0 ? v : 0; /* not -0 */
+    return 0;
+}
+
+/* --integrator auto|dense into cfg. */
+static int parse_integrator(eng_config *cfg, const char *arg, char *err, size_t errlen)
+{
+    if (!strcmp(arg, "dense"))
+        cfg->dense = 1;
+    else if (strcmp(arg, "auto"))
+        return util_err(err, errlen, "--integrator is auto or dense");
+    return 0;
+}
+
+/* Option c with its value arg (NULL for a flag) into o, and then its RO_ bit into
+ * o->given; 0, or -1 with the message. */
+static int take(ro_opts *o, int c, char *arg, char *err, size_t errlen)
+{
+    eng_config *cfg = &o->cfg;
+    unsigned bit = 0;
+    int rc = 0;
+    switch (c) {
+    case 'p': cfg->plant = arg; bit = RO_PLANT; break;
+    case 'P': cfg->plant_options = arg; bit = RO_PLANT_OPTIONS; break;
+    case 'm': rc = number(c, arg, 0, &cfg->mach, err, errlen); bit = RO_MACH; break;
+    case 'q': rc = number(c, arg, 0, &cfg->q_psf, err, errlen); bit = RO_Q; break;
+    case 'g': rc = parse_point(cfg, arg, err, errlen); bit = RO_POINT; break;
+    case 'd': rc = number(c, arg, 1, &cfg->duration, err, errlen); bit = RO_DURATION; break;
+    case 'r': rc = number(c, arg, 1, &cfg->rate_hz, err, errlen); bit = RO_RATE; break;
+    case 's': rc = parse_seed(cfg, arg, err, errlen); bit = RO_SEED; break;
+    case 'x':
+        rc = add(cfg->excite, &cfg->n_excite, ENG_MAX_EXCITE, arg, c, err, errlen);
+        bit = RO_EXCITE;
+        break;
+    case 'i': cfg->input_file = arg; bit = RO_INPUT; break;
+    case 'a': rc = parse_pace(cfg, arg, err, errlen); bit = RO_PACE; break;
+    case 'o': cfg->out_path = arg; bit = RO_OUT; break;
+    case 'f': cfg->force = 1; bit = RO_FORCE; break;
+    case 'I': rc = parse_integrator(cfg, arg, err, errlen); bit = RO_INTEGRATOR; break;
+    case 'Q': o->quiet = 1; bit = RO_QUIET; break;
+    case '1': cfg->law[0] = arg; bit = RO_LAW1; break;
+    case '2': cfg->law[1] = arg; bit = RO_LAW2; break;
+    case 'S':
+        rc = add(cfg->set, &cfg->n_set, ENG_MAX_SET, arg, c, err, errlen);
+        bit = RO_SET;
+        break;
+    case 'T':
+        rc = add(cfg->at, &cfg->n_at, ENG_MAX_AT, arg, c, err, errlen);
+        bit = RO_AT;
+        break;
+    case 'B':
+        rc = add(cfg->bias, &cfg->n_bias, ENG_MAX_BIAS, arg, c, err, errlen);
+        bit = RO_BIAS;
+        break;
+    case 'U': rc = add_turb(cfg, arg, err, errlen); bit = RO_SET; break;
+    case 'R': rc = parse_ramp(cfg, arg, err, errlen); bit = RO_QRAMP; break;
+    case 'D': rc = number(c, arg, 1, &cfg->diverge_g, err, errlen); bit = RO_DIVERGE; break;
+    }
+    if (rc == 0)
+        o->given |= bit;
+    return rc;
+}
+
 int ro_parse(ro_opts *o, int argc, char **argv, char *err, size_t errlen)
 {
     memset(o, 0, sizeof *o);
@@ -131,131 +267,18 @@ int ro_parse(ro_opts *o, int argc, char **argv, char *err, size_t errlen)
     optind = 0; /* glibc: full re-initialisation, so repeated calls work */
     opterr = 0;
     while ((c = getopt_long(argc, argv, "", OPTS, NULL)) != -1) {
-        double v;
-        switch (c) {
-        case 'p': cfg->plant = optarg; o->given |= RO_PLANT; break;
-        case 'P': cfg->plant_options = optarg; o->given |= RO_PLANT_OPTIONS; break;
-        case 'm':
-            if (util_parse_double(optarg, &cfg->mach))
-                goto bad_number;
-            o->given |= RO_MACH;
-            break;
-        case 'q':
-            if (util_parse_double(optarg, &cfg->q_psf))
-                goto bad_number;
-            o->given |= RO_Q;
-            break;
-        case 'g': {
-            char tail;
-            if (sscanf(optarg, "%d,%d%c", &cfg->point_im, &cfg->point_iq, &tail) != 2 ||
-                cfg->point_im < 0 || cfg->point_iq < 0)
-                return util_err(err, errlen, "--point wants IM,IQ (two indices), got '%s'", optarg);
-            o->given |= RO_POINT;
-            break;
-        }
-        case 'd':
-            if (util_parse_double(optarg, &cfg->duration) || cfg->duration <= 0)
-                goto bad_number;
-            o->given |= RO_DURATION;
-            break;
-        case 'r':
-            if (util_parse_double(optarg, &cfg->rate_hz) || cfg->rate_hz <= 0)
-                goto bad_number;
-            o->given |= RO_RATE;
-            break;
-        case 's':
-            if (!strcmp(optarg, "clock")) {
-                cfg->seed = rng_clock_seed();
-                cfg->seed_clock = 1;
-            } else {
-                char *end;
-                errno = 0;
-                cfg->seed = strtoull(optarg, &end, 10);
-                if (end == optarg || *end || errno || optarg[0] == '-')
-                    goto bad_number;
-                cfg->seed_clock = 0;
-            }
-            o->given |= RO_SEED;
-            break;
-        case 'x':
-            if (add(cfg->excite, &cfg->n_excite, ENG_MAX_EXCITE, optarg, c, err, errlen))
-                return -1;
-            o->given |= RO_EXCITE;
-            break;
-        case 'i': cfg->input_file = optarg; o->given |= RO_INPUT; break;
-        case 'a': /* 0: as fast as possible, the engine's default */
-            if (util_parse_double(optarg, &v) || v < 0)
-                goto bad_number;
-            cfg->pace = v > 0 ? v : 0; /* not -0 */
-            o->given |= RO_PACE;
-            break;
-        case 'o': cfg->out_path = optarg; o->given |= RO_OUT; break;
-        case 'f': cfg->force = 1; o->given |= RO_FORCE; break;
-        case 'I':
-            if (!strcmp(optarg, "dense"))
-                cfg->dense = 1;
-            else if (strcmp(optarg, "auto"))
-                return util_err(err, errlen, "--integrator is auto or dense");
-            o->given |= RO_INTEGRATOR;
-            break;
-        case 'Q': o->quiet = 1; o->given |= RO_QUIET; break;
-        case '1': cfg->law[0] = optarg; o->given |= RO_LAW1; break;
-        case '2': cfg->law[1] = optarg; o->given |= RO_LAW2; break;
-        case 'S':
-            if (add(cfg->set, &cfg->n_set, ENG_MAX_SET, optarg, c, err, errlen))
-                return -1;
-            o->given |= RO_SET;
-            break;
-        case 'T':
-            if (add(cfg->at, &cfg->n_at, ENG_MAX_AT, optarg, c, err, errlen))
-                return -1;
-            o->given |= RO_AT;
-            break;
-        case 'B':
-            if (add(cfg->bias, &cfg->n_bias, ENG_MAX_BIAS, optarg, c, err, errlen))
-                return -1;
-            o->given |= RO_BIAS;
-            break;
-        case 'U': {
-            const char *sel = turb_sel_of(optarg, err, errlen);
-            if (!sel)
-                return -1;
-            if (cfg->n_set + 2 > ENG_MAX_SET)
-                return util_err(err, errlen, "too many --set/--turb options");
-            cfg->set[cfg->n_set++] = "turb=on";
-            cfg->set[cfg->n_set++] = sel;
-            o->given |= RO_SET;
-            break;
-        }
-        case 'R': {
-            char tail;
-            if (sscanf(optarg, "%lf:%lf:%lf%c", &cfg->ramp_q0, &cfg->ramp_q1, &cfg->ramp_t,
-                       &tail) != 3 || !isfinite(cfg->ramp_q0) || !isfinite(cfg->ramp_q1) ||
-                !isfinite(cfg->ramp_t) || cfg->ramp_q0 < 0 || cfg->ramp_q1 < 0 ||
-                cfg->ramp_t < 0)
-                return util_err(err, errlen,
-                                "--q-ramp wants Q0:Q1:T (psf, psf, s; none negative), got '%s'",
-                                optarg);
-            cfg->ramp = 1;
-            o->given |= RO_QRAMP;
-            break;
-        }
-        case 'D':
-            if (util_parse_double(optarg, &cfg->diverge_g) || cfg->diverge_g <= 0)
-                goto bad_number;
-            o->given |= RO_DIVERGE;
-            break;
-        case 'h': return 1;
-        default:
-            return util_err(err, errlen, "unknown or incomplete option '%s' (see 'sarec run --help')",
+        if (c == 'h')
+            return 1;
+        if (c == '?')
+            return util_err(err, errlen,
+                            "unknown or incomplete option '%s' (see 'sarec run --help')",
                             argv[optind - 1]);
-        }
+        if (take(o, c, optarg, err, errlen))
+            return -1;
     }
     if (optind < argc)
         return util_err(err, errlen, "unexpected argument '%s'", argv[optind]);
     return check_values(o, err, errlen);
-bad_number:
-    return util_err(err, errlen, "invalid value '%s' for --%s", optarg, opt_name(c));
 }
 
 int ro_check(const ro_opts *o, char *err, size_t errlen)
