@@ -28,6 +28,22 @@ int cli_getopt(cli_cmd *c, int argc, char **argv)
     return v;
 }
 
+int cli_dispatch(const cli_sub *subs, const char *prog, const char *what, void (*usage)(FILE *f),
+                 int argc, char **argv)
+{
+    const char *w = argv[0];
+    if (!strcmp(w, "--help") || !strcmp(w, "-h") || !strcmp(w, "help")) {
+        usage(stdout);
+        return 0;
+    }
+    for (const cli_sub *s = subs; s->name; s++)
+        if (!strcmp(s->name, w))
+            return s->run(argc, argv);
+    fprintf(stderr, "%s: unknown %s '%s'\n", prog, what, w);
+    usage(stderr);
+    return 2;
+}
+
 int cli_stop_status(int stop) { return stop == CLI_HELP ? 0 : 2; }
 
 /* " (see 'PROG --help')", or the command's own hint, into buf; "" for hint "". */

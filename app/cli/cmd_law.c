@@ -396,23 +396,13 @@ static int law_show(int argc, char **argv)
 /* `sarec law`: dispatch to pack or show. */
 int cmd_law(int argc, char **argv)
 {
+    static const cli_sub subs[] = {{"pack", law_pack}, {"show", law_show}, {NULL, NULL}};
     if (argc < 2) {
         fprintf(stderr, "sarec law: no subcommand given\n");
         law_usage(stderr);
         return 2;
     }
-    const char *sub = argv[1];
-    if (!strcmp(sub, "--help") || !strcmp(sub, "-h") || !strcmp(sub, "help")) {
-        law_usage(stdout);
-        return 0;
-    }
-    if (!strcmp(sub, "pack"))
-        return law_pack(argc - 1, argv + 1);
-    if (!strcmp(sub, "show"))
-        return law_show(argc - 1, argv + 1);
-    fprintf(stderr, "sarec law: unknown subcommand '%s'\n", sub);
-    law_usage(stderr);
-    return 2;
+    return cli_dispatch(subs, "sarec law", "subcommand", law_usage, argc - 1, argv + 1);
 }
 
 /* ---------------------------------------------------------------- sniffing */

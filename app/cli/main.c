@@ -30,46 +30,21 @@ static void usage(FILE *f)
             "`sarec <command> --help` describes each; see sarec(1).\n");
 }
 
+/* The commands, as usage() lists them. */
+static const cli_sub COMMANDS[] = {
+    {"tui", tui_main},            {"run", cmd_run},             {"info", cmd_info},
+    {"law", cmd_law},             {"flutter", cmd_flutter},     {"rootlocus", cmd_rootlocus},
+    {"psd", cmd_psd},             {"frf", cmd_frf},             {"rms", cmd_rms},
+    {"stability", cmd_stability}, {"sigma", cmd_sigma},         {"batch", cmd_batch},
+    {"which", cmd_which},         {NULL, NULL}};
+
 int main(int argc, char **argv)
 {
     if (argc < 2)
         return tui_main(0, NULL);
-    const char *c = argv[1];
-    if (!strcmp(c, "--help") || !strcmp(c, "-h") || !strcmp(c, "help")) {
-        usage(stdout);
-        return 0;
-    }
-    if (!strcmp(c, "--version")) {
+    if (!strcmp(argv[1], "--version")) {
         printf("sarec %s\n", SAREC_VERSION);
         return 0;
     }
-    if (!strcmp(c, "tui"))
-        return tui_main(argc - 1, argv + 1);
-    if (!strcmp(c, "run"))
-        return cmd_run(argc - 1, argv + 1);
-    if (!strcmp(c, "info"))
-        return cmd_info(argc - 1, argv + 1);
-    if (!strcmp(c, "law"))
-        return cmd_law(argc - 1, argv + 1);
-    if (!strcmp(c, "flutter"))
-        return cmd_flutter(argc - 1, argv + 1);
-    if (!strcmp(c, "rootlocus"))
-        return cmd_rootlocus(argc - 1, argv + 1);
-    if (!strcmp(c, "psd"))
-        return cmd_psd(argc - 1, argv + 1);
-    if (!strcmp(c, "frf"))
-        return cmd_frf(argc - 1, argv + 1);
-    if (!strcmp(c, "rms"))
-        return cmd_rms(argc - 1, argv + 1);
-    if (!strcmp(c, "stability"))
-        return cmd_stability(argc - 1, argv + 1);
-    if (!strcmp(c, "sigma"))
-        return cmd_sigma(argc - 1, argv + 1);
-    if (!strcmp(c, "batch"))
-        return cmd_batch(argc - 1, argv + 1);
-    if (!strcmp(c, "which"))
-        return cmd_which(argc - 1, argv + 1);
-    fprintf(stderr, "sarec: unknown command '%s'\n", c);
-    usage(stderr);
-    return 2;
+    return cli_dispatch(COMMANDS, "sarec", "command", usage, argc - 1, argv + 1);
 }
