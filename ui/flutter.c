@@ -9,28 +9,12 @@
 #include "sarec_analysis.h"
 #include "sarec_engine.h"
 
-typedef struct model_ctx {
-    const ps_set *s;
-    double mach;
-    ps_model md;
-} model_ctx;
-
-/* A of the plant set at (mach, q), for the stability code. */
-static int model_A(void *ctx, double q_psf, double *A, char *err, size_t errlen)
-{
-    model_ctx *c = ctx;
-    if (ps_model_at(c->s, c->mach, q_psf, &c->md, err, errlen))
-        return -1;
-    memcpy(A, c->md.A, c->s->n * c->s->n * sizeof *A);
-    return 0;
-}
-
 /* The flutter boundary of key k into r; 0 or -1 with r->msg. */
 static int compute(const fl_key *k, fl_result *r)
 {
     char err[UTIL_ERRLEN];
     ps_set s;
-    model_ctx c = {.s = &s, .mach = k->mach};
+    stab_plant c = {.s = &s, .mach = k->mach};
     memset(r, 0, sizeof *r);
     if (ps_open(&s, k->plant, k->options[0] ? k->options : NULL, err, sizeof err)) {
         snprintf(r->msg, sizeof r->msg, "%s", err);
@@ -41,7 +25,7 @@ static int compute(const fl_key *k, fl_result *r)
     stab_result res;
     if (ps_model_alloc(&c.md, &s, err, sizeof err))
         goto done;
-    if (stab_flutter(&L, s.n, s.info.q_psf, s.info.n_q, model_A, &c, 1, &res, err, sizeof err))
+    if (stab_flutter(&L, s.n, s.info.q_psf, s.info.n_q, stab_plant_A, &c, 1, &res, err, sizeof err))
         goto done;
     r->found = res.flutter.found;
     r->q_psf = res.flutter.q_psf;

@@ -937,3 +937,12 @@ fail:
     stab_locus_free(L);
     return -1;
 }
+
+int stab_plant_A(void *ctx, double q_psf, double *A, char *err, size_t errlen)
+{
+    stab_plant *c = ctx;
+    if (ps_model_at(c->s, c->mach, q_psf, &c->md, err, errlen))
+        return -1;
+    memcpy(A, c->md.A, c->s->n * c->s->n * sizeof *A);
+    return 0;
+}

@@ -45,6 +45,8 @@
 
 #include <stddef.h>
 
+#include "sarec_engine.h"
+
 #define STAB_TOL 1e-9      /* relative Re above which a root is unstable */
 #define STAB_SIM_OK 0.9    /* a step whose matches are all at least this similar is kept */
 #define STAB_MAX_SPLIT 5   /* a doubtful step is halved at most this many times */
@@ -132,5 +134,17 @@ int stab_boundary(const stab_locus *L, stab_model_fn refine_fn, void *ctx, stab_
  * on failure L is freed. */
 int stab_flutter(stab_locus *L, size_t n, const double *q, size_t nq, stab_model_fn fn,
                  void *ctx, int refine, stab_result *r, char *err, size_t errlen);
+
+/* ---- a plant set as the model function */
+
+typedef struct stab_plant {
+    const ps_set *s; /* the plant set */
+    double mach;     /* the Mach of its models */
+    ps_model md;     /* scratch: the caller's, ps_model_alloc'd and ps_model_free'd */
+} stab_plant;
+
+/* A stab_model_fn with ctx a stab_plant: A of the plant set at (mach, q_psf) as
+ * ps_model_at makes it (interpolated between grid points, or the plugin's at()). */
+int stab_plant_A(void *ctx, double q_psf, double *A, char *err, size_t errlen);
 
 #endif

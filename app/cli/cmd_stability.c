@@ -13,22 +13,6 @@
 
 static const double TWO_PI = 6.28318530717958647692;
 
-/* The model function the stability code calls: A of the plant set at (mach, q). */
-typedef struct plant_ctx {
-    const ps_set *s;
-    double mach;
-    ps_model md;
-} plant_ctx;
-
-static int plant_A(void *ctx, double q_psf, double *A, char *err, size_t errlen)
-{
-    plant_ctx *c = ctx;
-    if (ps_model_at(c->s, c->mach, q_psf, &c->md, err, errlen))
-        return -1;
-    memcpy(A, c->md.A, c->s->n * c->s->n * sizeof *A);
-    return 0;
-}
-
 /* Index of the grid Mach equal to mach (to 1e-9), or -1. */
 static int grid_mach(const ps_set *s, double mach)
 {
@@ -45,12 +29,12 @@ static const char *state_name(const ps_set *s, int i)
 }
 
 /* The locus of the plant set at mach over its q grid.  ctx->md must be allocated. */
-static int locus_at(const ps_set *s, plant_ctx *ctx, double mach, stab_locus *L, char *err,
+static int locus_at(const ps_set *s, stab_plant *ctx, double mach, stab_locus *L, char *err,
                     size_t errlen)
 {
     ctx->s = s;
     ctx->mach = mach;
-    return stab_locus_compute(L, s->n, s->info.q_psf, s->info.n_q, plant_A, ctx, err, errlen);
+    return stab_locus_compute(L, s->n, s->info.q_psf, s->info.n_q, stab_plant_A, ctx, err, errlen);
 }
 
 /* Say on stderr how the models of an off-grid Mach are made. */
@@ -66,7 +50,7 @@ static void note_off_grid(const ps_set *s, const char *prog, double mach)
 
 /* Open the plant set for a command; 0, or prints the error and returns 1. */
 static int open_plant(ps_set *s, const char *path, const char *opts, const char *prog,
-                      plant_ctx *ctx)
+                      stab_plant *ctx)
 {
     char err[UTIL_ERRLEN];
     if (ps_open(s, path, opts, err, sizeof err)) {
@@ -115,7 +99,7 @@ static int parse_plant_args(cli_cmd *cmd, int argc, char **argv, int need_mach, 
 }
 
 /* What flutter and rootlocus do with the plant set, once open; the exit status. */
-typedef int (*plant_run)(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog);
+typedef int (*plant_run)(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog);
 
 /* A command on one plant set: its options, the plant set opened with its models, run. */
 static int plant_command(cli_cmd *cmd, int argc, char **argv, int need_mach, plant_run run)
@@ -125,7 +109,7 @@ static int plant_command(cli_cmd *cmd, int argc, char **argv, int need_mach, pla
     if (rc >= 0)
         return rc;
     ps_set s;
-    plant_ctx ctx = {0};
+    stab_plant ctx = {0};
     if (open_plant(&s, argv[optind], a.popts, cmd->prog, &ctx))
         return 1;
     rc = run(&s, &ctx, &a, cmd->prog);
@@ -153,13 +137,13 @@ static void flutter_usage(FILE *f)
 }
 
 /* One Mach: boundary (from the locus as far up q as it needs), row. */
-static int flutter_one(const ps_set *s, plant_ctx *ctx, double mach, int refine, int csv,
+static int flutter_one(const ps_set *s, stab_plant *ctx, double mach, int refine, int csv,
                        stab_result *res, double *f0, char *err, size_t errlen)
 {
     stab_locus L;
     ctx->s = s;
     ctx->mach = mach;
-    if (stab_flutter(&L, s->n, s->info.q_psf, s->info.n_q, plant_A, ctx, refine, res, err,
+    if (stab_flutter(&L, s->n, s->info.q_psf, s->info.n_q, stab_plant_A, ctx, refine, res, err,
                      errlen))
         return -1;
     const stab_crossing *fl = &res->flutter, *dv = &res->divergence;
@@ -201,7 +185,7 @@ static int flutter_one(const ps_set *s, plant_ctx *ctx, double mach, int refine,
     return 0;
 }
 
-static int flutter_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog);
+static int flutter_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog);
 
 int cmd_flutter(int argc, char **argv)
 {
@@ -215,7 +199,7 @@ int cmd_flutter(int argc, char **argv)
 }
 
 /* `sarec flutter` on the open plant set: one row per Mach, then the summary. */
-static int flutter_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog)
+static int flutter_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog)
 {
     const sarec_plant_info *in = &s->info;
     if (a->have_mach && grid_mach(s, a->mach) < 0)
@@ -338,7 +322,7 @@ done:
     return rc;
 }
 
-static int rootlocus_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog);
+static int rootlocus_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog);
 
 int cmd_rootlocus(int argc, char **argv)
 {
@@ -352,7 +336,7 @@ int cmd_rootlocus(int argc, char **argv)
 }
 
 /* `sarec rootlocus` on the open plant set: the tracked roots over q, and --plot. */
-static int rootlocus_run(const ps_set *s, plant_ctx *ctx, const plant_args *a, const char *prog)
+static int rootlocus_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog)
 {
     int off = grid_mach(s, a->mach) < 0, rc = 0;
     if (off)
