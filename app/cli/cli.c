@@ -1,5 +1,6 @@
 /* cli.c -- what every subcommand shares: the option loop and its messages, number
- * options, table cells and CSV fields (see cli.h). */
+ * options, the Welch options, the dispatch of subcommands, table cells and CSV fields
+ * (see cli.h). */
 #include "cli.h"
 
 #include <string.h>

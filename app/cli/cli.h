@@ -41,19 +41,6 @@ enum {
  * CLI_HELP (after the usage on stdout), CLI_BAD (after cli_refuse). */
 int cli_getopt(cli_cmd *c, int argc, char **argv);
 
-/* A command made of subcommands (sarec; sarec law): each name and what runs it, with
- * argc, argv from the name on; the exit status. */
-typedef struct cli_sub {
-    const char *name;
-    int (*run)(int argc, char **argv);
-} cli_sub;
-
-/* Run the subcommand argv[0] names (argc >= 1) among subs (ended by a NULL name):
- * "--help", "-h" and "help" print the usage on stdout (0); another word refused with
- * "PROG: unknown WHAT 'WORD'" and the usage on stderr (2).  The exit status. */
-int cli_dispatch(const cli_sub *subs, const char *prog, const char *what, void (*usage)(FILE *f),
-                 int argc, char **argv);
-
 /* The exit status for a loop that stopped at CLI_HELP (0) or CLI_BAD (2). */
 int cli_stop_status(int stop);
 
@@ -108,6 +95,21 @@ int cli_welch_parse(cli_cmd *c, int argc, char **argv, cli_welch *w, cli_take_fn
 /* After cli_welch_parse: missing (the operands or options lacking, or NULL) as a usage
  * error, else an overlap not below the block refused; 2 after the message, else -1. */
 int cli_welch_check(const cli_cmd *c, const cli_welch *w, const char *missing);
+
+/* ---- commands of commands */
+
+/* A command made of subcommands (sarec; sarec law): each name and what runs it, with
+ * argc, argv from the name on; the exit status. */
+typedef struct cli_sub {
+    const char *name;
+    int (*run)(int argc, char **argv);
+} cli_sub;
+
+/* Run the subcommand argv[0] names (argc >= 1) among subs (ended by a NULL name):
+ * "--help", "-h" and "help" print the usage on stdout (0); another word refused with
+ * "PROG: unknown WHAT 'WORD'" and the usage on stderr (2).  The exit status. */
+int cli_dispatch(const cli_sub *subs, const char *prog, const char *what, void (*usage)(FILE *f),
+                 int argc, char **argv);
 
 /* ---- output */
 

@@ -109,7 +109,7 @@ static int bisect_q(cl_open *o, double mach, int law, double a, double b, double
     return 0;
 }
 
-/* The options of stability and sigma (each table holds its own). */
+/* The options of stability and sigma (each command's table has its own of them). */
 typedef struct cl_args {
     const char *law, *popts; /* --law, --plant-options */
     double mach, rate, h;    /* --mach, --rate (Hz), and the step h = 1 / rate (s) */

@@ -656,7 +656,7 @@ done:
     return rc;
 }
 
-/* The options of frf's own: --input, --output, --analytic, --open-loop-from. */
+/* frf's own options: --input, --output, --analytic, --open-loop-from. */
 static int take(void *ctx, const cli_cmd *c, int val, char *arg)
 {
     frf_job *j = ctx;

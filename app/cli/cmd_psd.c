@@ -59,8 +59,9 @@ static int open_records(psd_job *j, char **paths, size_t np, char *err, size_t e
 }
 
 /* Compute every PSD. */
-static int compute(psd_job *j, const an_block *b, char *err, size_t errlen)
+static int compute(psd_job *j, char *err, size_t errlen)
 {
+    const an_block *b = &j->w.b;
     spec_welch *w;
     if (an_block_welch(b, an_rate(j->rec[0]), &w, &j->freq, err, errlen))
         return -1;
@@ -208,7 +209,7 @@ done:
     return rc;
 }
 
-/* --channel, the option of psd's own. */
+/* --channel, psd's own option. */
 static int take_channel(void *ctx, const cli_cmd *c, int val, char *arg)
 {
     psd_job *j = ctx;
@@ -235,7 +236,7 @@ int cmd_psd(int argc, char **argv)
     if (rc < 0) {
         rc = 1;
         if (!open_records(&j, argv + optind, (size_t)(argc - optind), err, sizeof err) &&
-            !compute(&j, &j.w.b, err, sizeof err)) {
+            !compute(&j, err, sizeof err)) {
             print_table(&j, j.w.csv);
             rc = j.w.plot && plot(&j, j.w.plot, err, sizeof err) ? 1 : 0;
         }
