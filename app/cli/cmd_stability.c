@@ -13,22 +13,6 @@
 
 static const double TWO_PI = 6.28318530717958647692;
 
-/* The model function the stability code calls: A of the plant set at (mach, q). */
-typedef struct plant_ctx {
-    const ps_set *s;
-    double mach;
-    ps_model md;
-} plant_ctx;
-
-static int plant_A(void *ctx, double q_psf, double *A, char *err, size_t errlen)
-{
-    plant_ctx *c = ctx;
-    if (ps_model_at(c->s, c->mach, q_psf, &c->md, err, errlen))
-        return -1;
-    memcpy(A, c->md.A, c->s->n * c->s->n * sizeof *A);
-    return 0;
-}
-
 /* Index of the grid Mach equal to mach (to 1e-9), or -1. */
 static int grid_mach(const ps_set *s, double mach)
 {
@@ -45,12 +29,12 @@ static const char *state_name(const ps_set *s, int i)
 }
 
 /* The locus of the plant set at mach over its q grid.  ctx->md must be allocated. */
-static int locus_at(const ps_set *s, plant_ctx *ctx, double mach, stab_locus *L, char *err,
+static int locus_at(const ps_set *s, stab_plant *ctx, double mach, stab_locus *L, char *err,
                     size_t errlen)
 {
     ctx->s = s;
     ctx->mach = mach;
-    return stab_locus_compute(L, s->n, s->info.q_psf, s->info.n_q, plant_A, ctx, err, errlen);
+    return stab_locus_compute(L, s->n, s->info.q_psf, s->info.n_q, stab_plant_A, ctx, err, errlen);
 }
 
 /* Say on stderr how the models of an off-grid Mach are made. */
@@ -66,7 +50,7 @@ static void note_off_grid(const ps_set *s, const char *prog, double mach)
 
 /* Open the plant set for a command; 0, or prints the error and returns 1. */
 static int open_plant(ps_set *s, const char *path, const char *opts, const char *prog,
-                      plant_ctx *ctx)
+                      stab_plant *ctx)
 {
     char err[UTIL_ERRLEN];
     if (ps_open(s, path, opts, err, sizeof err)) {
@@ -79,6 +63,59 @@ static int open_plant(ps_set *s, const char *path, const char *opts, const char 
         return 1;
     }
     return 0;
+}
+
+/* The options of flutter and rootlocus. */
+typedef struct plant_args {
+    const char *popts, *plot; /* --plant-options, --plot FILE */
+    double mach;              /* --mach */
+    int have_mach, csv, refine;
+} plant_args;
+
+/* Parse the options of cmd into a; -1 to go on (optind at the plant set), else the exit
+ * status.  need_mach: --mach is required. */
+static int parse_plant_args(cli_cmd *cmd, int argc, char **argv, int need_mach, plant_args *a)
+{
+    int c;
+    *a = (plant_args){.refine = 1};
+    while ((c = cli_getopt(cmd, argc, argv)) > 0) {
+        switch (c) {
+        case 'm':
+            if (cli_positive(cmd, c, optarg, &a->mach))
+                return 2;
+            a->have_mach = 1;
+            break;
+        case 'c': a->csv = 1; break;
+        case 'n': a->refine = 0; break;
+        case 'o': a->plot = optarg; break;
+        case 'P': a->popts = optarg; break;
+        }
+    }
+    if (c != CLI_END)
+        return cli_stop_status(c);
+    if (cli_one_plant(cmd, argc, need_mach && !a->have_mach ? "--mach M is required" : NULL))
+        return 2;
+    return -1;
+}
+
+/* What flutter and rootlocus do with the plant set, once open; the exit status. */
+typedef int (*plant_run)(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog);
+
+/* A command on one plant set: its options, the plant set opened with its models, run. */
+static int plant_command(cli_cmd *cmd, int argc, char **argv, int need_mach, plant_run run)
+{
+    plant_args a;
+    int rc = parse_plant_args(cmd, argc, argv, need_mach, &a);
+    if (rc >= 0)
+        return rc;
+    ps_set s;
+    stab_plant ctx = {0};
+    if (open_plant(&s, argv[optind], a.popts, cmd->prog, &ctx))
+        return 1;
+    rc = run(&s, &ctx, &a, cmd->prog);
+    ps_model_free(&ctx.md);
+    ps_close(&s);
+    return rc;
 }
 
 /* ----------------------------------------------------------------- sarec flutter */
@@ -100,13 +137,13 @@ static void flutter_usage(FILE *f)
 }
 
 /* One Mach: boundary (from the locus as far up q as it needs), row. */
-static int flutter_one(const ps_set *s, plant_ctx *ctx, double mach, int refine, int csv,
+static int flutter_one(const ps_set *s, stab_plant *ctx, double mach, int refine, int csv,
                        stab_result *res, double *f0, char *err, size_t errlen)
 {
     stab_locus L;
     ctx->s = s;
     ctx->mach = mach;
-    if (stab_flutter(&L, s->n, s->info.q_psf, s->info.n_q, plant_A, ctx, refine, res, err,
+    if (stab_flutter(&L, s->n, s->info.q_psf, s->info.n_q, stab_plant_A, ctx, refine, res, err,
                      errlen))
         return -1;
     const stab_crossing *fl = &res->flutter, *dv = &res->divergence;
@@ -148,69 +185,47 @@ static int flutter_one(const ps_set *s, plant_ctx *ctx, double mach, int refine,
     return 0;
 }
 
+static int flutter_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog);
+
 int cmd_flutter(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"mach", required_argument, 0, 'm'},     {"csv", no_argument, 0, 'c'},
         {"no-refine", no_argument, 0, 'n'},      {"plant-options", required_argument, 0, 'P'},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
-    const char *popts = NULL, *prog = "sarec flutter";
-    int csv = 0, refine = 1, have_mach = 0, c;
-    double mach = 0;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'm':
-            if (util_parse_double(optarg, &mach) || mach <= 0) {
-                fprintf(stderr, "%s: --mach wants a positive number, got '%s'\n", prog, optarg);
-                return 2;
-            }
-            have_mach = 1;
-            break;
-        case 'c': csv = 1; break;
-        case 'n': refine = 0; break;
-        case 'P': popts = optarg; break;
-        case 'h': flutter_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (see --help)\n", prog,
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (argc - optind != 1) {
-        fprintf(stderr, "%s: %s (see --help)\n", prog,
-                argc - optind ? "one plant set at a time" : "no plant set given");
-        return 2;
-    }
-    ps_set s;
-    plant_ctx ctx = {0};
-    if (open_plant(&s, argv[optind], popts, prog, &ctx))
-        return 1;
-    const sarec_plant_info *in = &s.info;
-    if (have_mach && grid_mach(&s, mach) < 0)
-        note_off_grid(&s, prog, mach);
-    if (csv) {
+    cli_cmd cmd = {.prog = "sarec flutter", .longopts = opts, .usage = flutter_usage,
+                   .hint = "--help"};
+    return plant_command(&cmd, argc, argv, 0, flutter_run);
+}
+
+/* `sarec flutter` on the open plant set: one row per Mach, then the summary. */
+static int flutter_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog)
+{
+    const sarec_plant_info *in = &s->info;
+    if (a->have_mach && grid_mach(s, a->mach) < 0)
+        note_off_grid(s, prog, a->mach);
+    if (a->csv) {
         printf("mach,q_psf,freq_hz,mode,mode_freq0_hz,mode_state,divergence_q_psf,"
                "divergence_mode,unstable_at_q0,located\n");
     } else {
-        printf("plant set  %s (%s)\n", in->name ? in->name : "", s.source);
+        printf("plant set  %s (%s)\n", in->name ? in->name : "", s->source);
         printf("q grid     %g..%g psf, %u points; %zu states; crossings %s\n", in->q_psf[0],
-               in->q_psf[in->n_q - 1], in->n_q, s.n,
-               !refine ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
-               : s.api->at ? "refined on the plugin's models between grid q"
-                           : "refined on models interpolated between grid q");
+               in->q_psf[in->n_q - 1], in->n_q, s->n,
+               !a->refine
+                   ? "interpolated linearly between grid q (damping ratio; Re for divergence)"
+               : s->api->at ? "refined on the plugin's models between grid q"
+                            : "refined on models interpolated between grid q");
         printf("\n%6s  %12s %9s %5s %9s  %-10s %12s %5s  %s\n", "Mach", "flutter psf", "freq Hz",
                "mode", "f0 Hz", "state", "diverg. psf", "mode", "unstable at q0");
     }
-    int rc = 0, n_fl = 0, n_mach = have_mach ? 1 : (int)in->n_mach;
+    int rc = 0, n_fl = 0, n_mach = a->have_mach ? 1 : (int)in->n_mach;
     double best_q = HUGE_VAL, best_m = 0, best_f = 0, best_f0 = 0, best_dq = HUGE_VAL, best_dm = 0;
     int best_mode = -1, n_u0 = 0;
     for (int i = 0; i < n_mach; i++) {
-        double m = have_mach ? mach : in->mach[i], f0;
+        double m = a->have_mach ? a->mach : in->mach[i], f0;
         stab_result res;
         char err[UTIL_ERRLEN];
-        if (flutter_one(&s, &ctx, m, refine, csv, &res, &f0, err, sizeof err)) {
+        if (flutter_one(s, ctx, m, a->refine, a->csv, &res, &f0, err, sizeof err)) {
             fflush(stdout);
             fprintf(stderr, "%s: %s\n", prog, err);
             rc = 1;
@@ -232,7 +247,7 @@ int cmd_flutter(int argc, char **argv)
             best_dm = m;
         }
     }
-    if (!rc && !csv) {
+    if (!rc && !a->csv) {
         printf("\n");
         if (best_mode >= 0)
             printf("summary: lowest flutter q %.2f psf at Mach %g (mode %d, %.3f Hz; %.3f Hz at "
@@ -246,8 +261,6 @@ int cmd_flutter(int argc, char **argv)
             printf("         %d Mach with modes already unstable at the first grid q (%g psf)\n",
                    n_u0, in->q_psf[0]);
     }
-    ps_model_free(&ctx.md);
-    ps_close(&s);
     return rc;
 }
 
@@ -309,62 +322,37 @@ done:
     return rc;
 }
 
+static int rootlocus_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog);
+
 int cmd_rootlocus(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"mach", required_argument, 0, 'm'},     {"csv", no_argument, 0, 'c'},
         {"plot", required_argument, 0, 'o'},     {"plant-options", required_argument, 0, 'P'},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
-    const char *popts = NULL, *plot = NULL, *prog = "sarec rootlocus";
-    int csv = 0, have_mach = 0, c;
-    double mach = 0;
-    optind = 1;
-    opterr = 0;
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
-        switch (c) {
-        case 'm':
-            if (util_parse_double(optarg, &mach) || mach <= 0) {
-                fprintf(stderr, "%s: --mach wants a positive number, got '%s'\n", prog, optarg);
-                return 2;
-            }
-            have_mach = 1;
-            break;
-        case 'c': csv = 1; break;
-        case 'o': plot = optarg; break;
-        case 'P': popts = optarg; break;
-        case 'h': rootlocus_usage(stdout); return 0;
-        default:
-            fprintf(stderr, "%s: unknown or incomplete option '%s' (see --help)\n", prog,
-                    argv[optind - 1]);
-            return 2;
-        }
-    }
-    if (argc - optind != 1 || !have_mach) {
-        fprintf(stderr, "%s: %s (see --help)\n", prog,
-                argc - optind > 1 ? "one plant set at a time"
-                : argc - optind   ? "--mach M is required"
-                                  : "no plant set given");
-        return 2;
-    }
-    ps_set s;
-    plant_ctx ctx = {0};
-    if (open_plant(&s, argv[optind], popts, prog, &ctx))
-        return 1;
-    int off = grid_mach(&s, mach) < 0, rc = 1;
+    cli_cmd cmd = {.prog = "sarec rootlocus", .longopts = opts, .usage = rootlocus_usage,
+                   .hint = "--help"};
+    return plant_command(&cmd, argc, argv, 1, rootlocus_run);
+}
+
+/* `sarec rootlocus` on the open plant set: the tracked roots over q, and --plot. */
+static int rootlocus_run(const ps_set *s, stab_plant *ctx, const plant_args *a, const char *prog)
+{
+    int off = grid_mach(s, a->mach) < 0, rc = 0;
     if (off)
-        note_off_grid(&s, prog, mach);
+        note_off_grid(s, prog, a->mach);
     stab_locus L;
     char err[UTIL_ERRLEN];
-    if (locus_at(&s, &ctx, mach, &L, err, sizeof err)) {
+    if (locus_at(s, ctx, a->mach, &L, err, sizeof err)) {
         fprintf(stderr, "%s: %s\n", prog, err);
-        goto done;
+        return 1;
     }
-    if (csv) {
+    if (a->csv) {
         printf("q_psf,mode,re,im,freq_hz,zeta\n");
     } else {
-        printf("plant set  %s (%s)\n", s.info.name ? s.info.name : "", s.source);
-        printf("Mach       %g%s; %zu modes tracked over %zu q points\n", mach,
-               off ? (s.api->at ? " (computed by the plugin)" : " (interpolated)") : "",
+        printf("plant set  %s (%s)\n", s->info.name ? s->info.name : "", s->source);
+        printf("Mach       %g%s; %zu modes tracked over %zu q points\n", a->mach,
+               off ? (s->api->at ? " (computed by the plugin)" : " (interpolated)") : "",
                L.n_modes, L.nq);
         printf("\n%10s %5s %14s %14s %10s %10s  %s\n", "q psf", "mode", "re 1/s", "im rad/s",
                "freq Hz", "zeta", "state at first q");
@@ -375,22 +363,18 @@ int cmd_rootlocus(int argc, char **argv)
             if (j < 0)
                 continue;
             const stab_root *r = &L.root[k * L.n + (size_t)j];
-            if (csv)
+            if (a->csv)
                 printf("%.10g,%zu,%.15g,%.15g,%.12g,%.12g\n", L.q[k], i + 1, r->re, r->im,
                        stab_freq_hz(r), stab_zeta(r));
             else
                 printf("%10.3f %5zu %14.6g %14.6g %10.4f %10.5f  %s\n", L.q[k], i + 1, r->re,
-                       r->im, stab_freq_hz(r), stab_zeta(r), state_name(&s, L.mode_state[i]));
+                       r->im, stab_freq_hz(r), stab_zeta(r), state_name(s, L.mode_state[i]));
         }
-    rc = 0;
-    if (plot && write_plot(&L, &s, mach, plot, err, sizeof err)) {
+    if (a->plot && write_plot(&L, s, a->mach, a->plot, err, sizeof err)) {
         fflush(stdout);
         fprintf(stderr, "%s: %s\n", prog, err);
         rc = 1;
     }
     stab_locus_free(&L);
-done:
-    ps_model_free(&ctx.md);
-    ps_close(&s);
     return rc;
 }
