@@ -12,6 +12,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "sarec_plugin.h"
+
 /* printf into err (when err and errlen) and return code: `return pc_err(err, errlen,
  * SAREC_EINVAL, "...")`. */
 #if defined(__GNUC__)
@@ -30,6 +32,24 @@ static inline int pc_err(char *err, size_t errlen, int code, const char *fmt, ..
 }
 
 static inline int pc_blank(char c) { return c == ' ' || c == '\t'; }
+
+/* A line through the host's log service, when the host has one (its table reaches the
+ * log member and log is set); nothing otherwise. */
+#if defined(__GNUC__)
+static inline void pc_log(const sarec_host *host, int level, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+#endif
+static inline void pc_log(const sarec_host *host, int level, const char *fmt, ...)
+{
+    char msg[512];
+    va_list ap;
+    if (!host || host->size < offsetof(sarec_host, log) + sizeof host->log || !host->log)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    host->log(host->ctx, level, msg);
+}
 
 /* Option strings: blanks around an item, its key and its value are dropped; an empty
  * item (",,", a trailing comma) is skipped.

@@ -81,21 +81,6 @@ typedef struct tb_flow {
 /* Write a message "name: ..." to (err, errlen) and return code. */
 
 /* Log one line through the host, if its table is recent enough to hold log(). */
-#if defined(__GNUC__)
-static inline void tb_log(const sarec_host *host, int level, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-#endif
-static inline void tb_log(const sarec_host *host, int level, const char *fmt, ...)
-{
-    char msg[512];
-    va_list ap;
-    if (!host || host->size < offsetof(sarec_host, log) + sizeof host->log || !host->log)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    host->log(host->ctx, level, msg);
-}
 
 /* Parse "key=value,key=value" into *o (starting from the defaults); unknown keys, missing
  * '=' and bad numbers are refused with a message naming the plugin.  NULL = "". */
@@ -324,7 +309,7 @@ static inline int tb_rational_create(const char *name, const tb_shape *shape,
     r->name = name;
     r->shape = shape;
     r->host = host;
-    tb_log(host, SAREC_LOG_DEBUG, "%s: asound=%.10g,intensity=%.10g,length=%.10g", name,
+    pc_log(host, SAREC_LOG_DEBUG, "%s: asound=%.10g,intensity=%.10g,length=%.10g", name,
            r->opts.asound, r->opts.intensity, r->opts.length);
     *inst = r;
     return SAREC_OK;
@@ -348,10 +333,10 @@ static inline int tb_rational_configure(void *inst, double rate_hz, double mach,
     /* The Tustin map squeezes the whole frequency axis into the Nyquist band: at 1/20 of
      * the rate the warp is 2 % in frequency; above that it grows quickly. */
     if (f.T > 0.0 && 1.0 / (2.0 * TB_PI * f.T) > rate_hz / 20.0)
-        tb_log(r->host, SAREC_LOG_WARN, "%s: the turbulence corner U/(2 pi L) = %.1f Hz is "
+        pc_log(r->host, SAREC_LOG_WARN, "%s: the turbulence corner U/(2 pi L) = %.1f Hz is "
                "above rate/20 = %.1f Hz: the Tustin-discretized spectrum is warped", r->name,
                1.0 / (2.0 * TB_PI * f.T), rate_hz / 20.0);
-    tb_log(r->host, SAREC_LOG_DEBUG, "%s: rate %g Hz, mach %g, q %g psf: U %.4g ft/s, "
+    pc_log(r->host, SAREC_LOG_DEBUG, "%s: rate %g Hz, mach %g, q %g psf: U %.4g ft/s, "
            "sigma_w %.4g ft/s, L/U %.4g s", r->name, rate_hz, mach, q_psf, f.U, f.sigma, f.T);
     return SAREC_OK;
 }

@@ -26,6 +26,7 @@
 
 #include "sarec_lawname.h"
 #include "mpk/mpk.h"
+#include "plugin_common.h"
 
 #ifndef SAREC_VERSION
 #define SAREC_VERSION "0.0.0"
@@ -186,50 +187,32 @@ static void lf_destroy(void *inst)
     free(lf);
 }
 
+/* mpk_reader's fill: the law of the document, its path, the info's pointers. */
+static int lf_fill(const mpk_ctx *c, const msgpack_object *doc, const char *config,
+                   unsigned char **buf, const sarec_host *host, void *inst)
+{
+    lawfile *lf = inst;
+    int rc;
+    if (!(lf->path = strdup(config)))
+        return mpk_fail(c, SAREC_ENOMEM, "out of memory");
+    if ((rc = lf_parse(c, doc, lf)))
+        return rc;
+    lf->info.state_names = lf->state_names;
+    lf->info.sensors = lf->sensors;
+    lf->info.controls = lf->controls;
+    pc_log(host, SAREC_LOG_DEBUG, "lawfile: %s: '%s', %u states, %u sensors, %u controls",
+           config, lf->info.name, lf->info.n_states, lf->info.n_sensors, lf->info.n_controls);
+    return SAREC_OK;
+}
+
+static const mpk_reader LF_READER = {"lawfile", &lf_format, "law", sizeof(lawfile), lf_fill,
+                                     lf_destroy};
+
 /* create(): read, check and copy the law whose path is config. */
 static int lf_create(const sarec_host *host, const char *config, void **inst, char *err,
                      size_t errlen)
 {
-    mpk_ctx c = {"lawfile", err, errlen};
-    msgpack_unpacked up;
-    unsigned char *buf = NULL;
-    lawfile *lf = NULL;
-    char msg[512];
-    int rc;
-
-    msgpack_unpacked_init(&up);
-    if (!inst || !config || !*config) {
-        rc = mpk_fail(&c, SAREC_EINVAL, "create: %s",
-                      inst ? "no law path (config is empty)" : "no instance pointer");
-        goto done;
-    }
-    *inst = NULL;
-    c.path = config;
-    if ((rc = mpk_load(&c, &lf_format, &buf, &up)))
-        goto done;
-    lf = calloc(1, sizeof *lf);
-    if (!lf || !(lf->path = strdup(config))) {
-        rc = mpk_fail(&c, SAREC_ENOMEM, "out of memory");
-        goto done;
-    }
-    if ((rc = lf_parse(&c, &up.data, lf)))
-        goto done;
-    lf->info.state_names = lf->state_names;
-    lf->info.sensors = lf->sensors;
-    lf->info.controls = lf->controls;
-    if (host && host->size >= offsetof(sarec_host, log) + sizeof host->log && host->log) {
-        snprintf(msg, sizeof msg, "lawfile: %s: '%s', %u states, %u sensors, %u controls",
-                 config, lf->info.name, lf->info.n_states, lf->info.n_sensors,
-                 lf->info.n_controls);
-        host->log(host->ctx, SAREC_LOG_DEBUG, msg);
-    }
-    *inst = lf;
-    lf = NULL;
-done:
-    lf_destroy(lf);
-    msgpack_unpacked_destroy(&up);
-    free(buf);
-    return rc;
+    return mpk_create(&LF_READER, host, config, inst, err, errlen);
 }
 
 /* info(): what the law is; pointers live until destroy(). */

@@ -5,6 +5,7 @@
  */
 #include "mpk.h"
 
+
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -499,4 +500,38 @@ void mpk_free_channels(sarec_channel *ch, uint32_t n)
         free((char *)ch[i].description);
     }
     free(ch);
+}
+
+int mpk_create(const mpk_reader *r, const sarec_host *host, const char *config, void **inst,
+               char *err, size_t errlen)
+{
+    mpk_ctx c = {r->plugin, err, errlen};
+    msgpack_unpacked up;
+    unsigned char *buf = NULL;
+    void *x = NULL;
+    int rc;
+
+    if (!inst)
+        return mpk_fail(&c, SAREC_EINVAL, "create: no instance pointer");
+    *inst = NULL;
+    if (!config || !*config)
+        return mpk_fail(&c, SAREC_EINVAL, "create: no %s path (config is empty)", r->what);
+    c.path = config;
+    msgpack_unpacked_init(&up);
+    if ((rc = mpk_load(&c, r->format, &buf, &up)))
+        goto done;
+    if (!(x = calloc(1, r->size))) {
+        rc = mpk_fail(&c, SAREC_ENOMEM, "out of memory");
+        goto done;
+    }
+    if ((rc = r->fill(&c, &up.data, config, &buf, host, x)))
+        goto done;
+    *inst = x;
+    x = NULL;
+done:
+    if (x)
+        r->destroy(x);
+    msgpack_unpacked_destroy(&up);
+    free(buf);
+    return rc;
 }

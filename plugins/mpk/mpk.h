@@ -95,6 +95,29 @@ double mpk_le64(const unsigned char *b);
 int mpk_load(const mpk_ctx *c, const mpk_format *f, unsigned char **buf,
              msgpack_unpacked *up);
 
+/* A reader plugin (lawfile, plantfile) as create() sees it. */
+typedef struct mpk_reader {
+    const char *plugin;        /* its name, for messages before the path is known */
+    const mpk_format *format;
+    const char *what;          /* the file kind in messages: "law", "plant-set" */
+    size_t size;               /* bytes of one instance (zeroed) */
+    /* Fill inst from the document of the file config: parse, keep the path, set the
+     * info's pointers.  It may take the file buffer (*buf = NULL) when the instance
+     * keeps pointers into it, and log what it read through host (pc_log).  SAREC_OK or a
+ * status, with the message in c. */
+    int (*fill)(const mpk_ctx *c, const msgpack_object *doc, const char *config,
+                unsigned char **buf, const sarec_host *host, void *inst);
+    void (*destroy)(void *inst); /* also of a half-filled instance */
+} mpk_reader;
+
+/* create() of a reader plugin: refuse a NULL inst or an empty config (the path), load
+ * the file (mpk_load), fill a new instance and hand it over in *inst (NULL on failure).
+ * SAREC_OK or the failure's status. */
+int mpk_create(const mpk_reader *r, const sarec_host *host, const char *config, void **inst,
+               char *err, size_t errlen);
+
+
+
 /* Find key in map m (prefix names m in messages: "" or "inputs[3]."); a key given twice
  * is an error.  If absent, *out = NULL, which is an error when tname is given; with
  * type >= 0 (a MSGPACK_OBJECT_*) the value must have that type, tname saying what was

@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "mpk/mpk.h"
+#include "plugin_common.h"
 
 #ifndef SAREC_VERSION
 #define SAREC_VERSION "0.0.0"
@@ -230,34 +231,17 @@ static void pf_destroy(void *inst)
     free(pf);
 }
 
-/* create(): read, check and copy the plant set whose path is config. */
-static int pf_create(const sarec_host *host, const char *config, void **inst, char *err,
-                     size_t errlen)
+/* mpk_reader's fill: the plant set of the document, its path, the info's pointers; the
+ * instance keeps the file buffer (its bin matrices point into it). */
+static int pf_fill(const mpk_ctx *c, const msgpack_object *doc, const char *config,
+                   unsigned char **buf, const sarec_host *host, void *inst)
 {
-    mpk_ctx c = {"plantfile", err, errlen};
-    msgpack_unpacked up;
-    unsigned char *buf = NULL;
-    plantfile *pf = NULL;
-    char msg[512];
+    plantfile *pf = inst;
     int rc;
-
-    msgpack_unpacked_init(&up);
-    if (!inst || !config || !*config) {
-        rc = mpk_fail(&c, SAREC_EINVAL, "create: %s",
-                      inst ? "no plant-set path (config is empty)" : "no instance pointer");
-        goto done;
-    }
-    *inst = NULL;
-    c.path = config;
-    if ((rc = mpk_load(&c, &pf_format, &buf, &up)))
-        goto done;
-    pf = calloc(1, sizeof *pf);
-    if (!pf || !(pf->path = strdup(config))) {
-        rc = mpk_fail(&c, SAREC_ENOMEM, "out of memory");
-        goto done;
-    }
-    if ((rc = pf_parse(&c, &up.data, pf)))
-        goto done;
+    if (!(pf->path = strdup(config)))
+        return mpk_fail(c, SAREC_ENOMEM, "out of memory");
+    if ((rc = pf_parse(c, doc, pf)))
+        return rc;
     pf->info.name = pf->str[0];
     pf->info.notes = pf->str[1];
     pf->info.poc = pf->str[2];
@@ -268,21 +252,22 @@ static int pf_create(const sarec_host *host, const char *config, void **inst, ch
     pf->info.outputs = pf->outputs;
     pf->info.mach = pf->mach;
     pf->info.q_psf = pf->q_psf;
-    if (host && host->size >= offsetof(sarec_host, log) + sizeof host->log && host->log) {
-        snprintf(msg, sizeof msg, "plantfile: %s: '%s', %u states, %u inputs, %u outputs, "
-                 "%u Mach x %u q", config, pf->str[0], pf->info.n_states, pf->info.n_inputs,
-                 pf->info.n_outputs, pf->info.n_mach, pf->info.n_q);
-        host->log(host->ctx, SAREC_LOG_DEBUG, msg);
-    }
-    pf->buf = buf; /* the bins point into it */
-    buf = NULL;
-    *inst = pf;
-    pf = NULL;
-done:
-    pf_destroy(pf);
-    msgpack_unpacked_destroy(&up);
-    free(buf);
-    return rc;
+    pc_log(host, SAREC_LOG_DEBUG, "plantfile: %s: '%s', %u states, %u inputs, %u outputs, "
+           "%u Mach x %u q", config, pf->str[0], pf->info.n_states, pf->info.n_inputs,
+           pf->info.n_outputs, pf->info.n_mach, pf->info.n_q);
+    pf->buf = *buf;
+    *buf = NULL;
+    return SAREC_OK;
+}
+
+static const mpk_reader PF_READER = {"plantfile", &pf_format, "plant-set", sizeof(plantfile),
+                                     pf_fill, pf_destroy};
+
+/* create(): read, check and copy the plant set whose path is config. */
+static int pf_create(const sarec_host *host, const char *config, void **inst, char *err,
+                     size_t errlen)
+{
+    return mpk_create(&PF_READER, host, config, inst, err, errlen);
 }
 
 /* info(): what the set is; pointers live until destroy(). */

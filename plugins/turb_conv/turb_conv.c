@@ -190,7 +190,7 @@ static int cv_create(const sarec_host *host, const char *config, void **inst, ch
         return rc;
     }
     s->host = host;
-    tb_log(host, SAREC_LOG_DEBUG, "conv: asound=%.10g,intensity=%.10g,length=%.10g",
+    pc_log(host, SAREC_LOG_DEBUG, "conv: asound=%.10g,intensity=%.10g,length=%.10g",
            s->opts.asound, s->opts.intensity, s->opts.length);
     *inst = s;
     return SAREC_OK;
@@ -256,10 +256,10 @@ static int cv_configure(void *inst, double rate_hz, double mach, double q_psf, c
     s->outside = outside;
     s->configured = 1;
     if (outside > TRUNC_WARN)
-        tb_log(s->host, SAREC_LOG_WARN, "conv: %.1f %% of the impulse response's energy lies "
+        pc_log(s->host, SAREC_LOG_WARN, "conv: %.1f %% of the impulse response's energy lies "
                "beyond %g s at U %.4g ft/s, L %g ft: the low-frequency spectrum is cut",
                100.0 * outside, WINDOW_S, f.U, s->opts.length);
-    tb_log(s->host, SAREC_LOG_DEBUG, "conv: rate %g Hz, mach %g: %zu taps, U %.4g ft/s, "
+    pc_log(s->host, SAREC_LOG_DEBUG, "conv: rate %g Hz, mach %g: %zu taps, U %.4g ft/s, "
            "sigma_w %.4g ft/s, energy outside %.2e", rate_hz, mach, n, f.U, f.sigma, outside);
 cleanup:
     free(taps);
