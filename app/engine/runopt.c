@@ -27,7 +27,8 @@ void ro_usage(FILE *f)
             "                        logsweep|linsweep|noise|multisine|randms (F0-F1),\n"
             "                        sine|square|triangle (F), doublet|pulse (width s);\n"
             "                        options start=S dur=S fade=S; TARGET a surface or a\n"
-            "                        feedback sensor, or HT+FLAP for orthogonal multisines\n"
+            "                        feedback sensor, or HT+FLAP for orthogonal multisines;\n"
+            "                        'none' clears the ones before it\n"
             "  --input FILE          external excitation time history (CSV t,SURF,...)\n"
             "  --law1 FILE, --law2 FILE  control laws SYS1 and SYS2 (.law or plugin)\n"
             "  --set NAME=VALUE      a flag at the start (repeatable): cmd_fdbk=open|closed,\n"
@@ -223,8 +224,11 @@ static int take(ro_opts *o, int c, char *arg, char *err, size_t errlen)
     case 'd': rc = number(c, arg, 1, &cfg->duration, err, errlen); bit = RO_DURATION; break;
     case 'r': rc = number(c, arg, 1, &cfg->rate_hz, err, errlen); bit = RO_RATE; break;
     case 's': rc = parse_seed(cfg, arg, err, errlen); bit = RO_SEED; break;
-    case 'x':
-        rc = add(cfg->excite, &cfg->n_excite, ENG_MAX_EXCITE, arg, c, err, errlen);
+    case 'x': /* "none" clears the excitations given so far (and the TUI's) */
+        if (!strcmp(arg, "none"))
+            cfg->n_excite = 0;
+        else
+            rc = add(cfg->excite, &cfg->n_excite, ENG_MAX_EXCITE, arg, c, err, errlen);
         bit = RO_EXCITE;
         break;
     case 'i': cfg->input_file = arg; bit = RO_INPUT; break;

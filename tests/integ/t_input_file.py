@@ -23,6 +23,13 @@ st.close(pos, ramp + sine, 1e-9, 0, "HTPOS vs the file's ramp + the sine")
 k = np.searchsorted(t, 0.75)
 st.close(rat[k], 4.0 + 0.1 * 2 * np.pi * 5 * np.cos(2 * np.pi * 5 * t[k]), 1e-9, 0,
          "HTRAT at 0.75 s")
+# --excite none clears the generators given before it: the file's ramp alone
+st.run("run", "--set", "act=ideal", "--plant", "p.plant", "--point", "0,0", "--duration", "2",
+       "--input", "in.csv", "--excite", "sine:HT:0.1:5", "--excite", "none", "--out", "n.h5",
+       "--quiet")
+with h5py.File("n.h5", "r") as f:
+    st.close(f["channels/HTPOS"][()], np.interp(f["time"][()], [0, 0.5, 1.0, 1.5, 2.0],
+                                                [0, 0, 2, -1, 0]), 1e-12, 1e-15, "HTPOS, none")
 for bad, want in (("t,HT\n0,1\n0,2\n", "time does not increase"), ("t,ZZ\n0,1\n2,2\n", "ZZ"),
                   ("t,HT\n0,1\n1,x\n", "in.csv:3"), ("t,HT\n0,,1\n1,2\n", "in.csv:2: column 2"),
                   ("t,HT,FLAP\n0,1,0\n2,2,0\n", "takes no input from that surface"),

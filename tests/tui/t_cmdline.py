@@ -39,6 +39,10 @@ s = line("--mach 0.6 --q 50 --set turb_sel=conv --law2 none --duration 5",
          r"^Mach 0\.600  q 50\.0 psf")
 assert "turb_sel=conv" in s and "SYS2 (none)" in s and re.search(r"/ 5\.00 s", s), s
 
+s = line("--excite sine:FLAP:1:5", r"^Excite sine:FLAP")
+s = line("--excite none", r"^Excite none")
+assert "accepted" in s.splitlines()[-2], s.splitlines()[-2]
+
 s = line("--plant s4t-nosuch --mach 0.95 --q 50", r"s4t-nosuch")
 msg = s.splitlines()[-2]
 print("message:", msg)
