@@ -4,7 +4,7 @@ t_funclen.py): which room each file is in, what it includes, which functions it 
 
 The sources follow one layout (DESIGN.md section 7, clang-format): a function definition
 starts at column 0 with its return type and name, its body opens with `{` alone at column 0
-and closes with `}` alone at column 0.  That is what is parsed; a test counts what it finds,
+and closes with `}` alone at column 0 -- or the whole definition is one line.  That is what is parsed; a test counts what it finds,
 so a change of style shows up as too few functions, not as a silent pass.
 """
 import os
@@ -64,8 +64,14 @@ def functions(text):
     lines = text.split("\n")
     out = []
     i = 0
+    one = re.compile(r"^(static\s+)?(?:inline\s+)?[A-Za-z_][\w \*]*?[\s\*]?([A-Za-z_]\w*)\s*"
+                     r"\([^;{]*\)\s*\{(.*)\}\s*$")
     while i < len(lines):
-        if lines[i] == "{" and i > 0:
+        m1 = one.match(lines[i])
+        if m1 and not re.match(r"^(struct|union|enum|typedef)\b", lines[i]):
+            out.append((m1.group(2), bool(m1.group(1)), i + 1, i + 1, m1.group(3)))
+            i += 1
+        elif lines[i] == "{" and i > 0:
             # the head: back to the line at column 0 that starts the declaration
             j = i - 1
             while j > 0 and (lines[j][:1] in (" ", "\t") or lines[j] == ""):
