@@ -635,13 +635,7 @@ static void setup_terminal(tui *t)
 {
     setlocale(LC_ALL, "");
     t->utf8 = !strcmp(nl_langinfo(CODESET), "UTF-8");
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGHUP, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGINT, &sa, NULL);
+    util_catch_signals(on_signal);
     signal(SIGPIPE, SIG_IGN);
     set_escdelay(25);
     initscr();

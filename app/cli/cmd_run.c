@@ -40,13 +40,7 @@ int cmd_run(int argc, char **argv)
         strftime(defout, sizeof defout, "run-%Y%m%dT%H%M%SZ.h5", &tm);
         cfg.out_path = defout;
     }
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL);
+    util_catch_signals(on_signal);
     engine *e;
     if (eng_create(&e, &cfg, err, sizeof err)) {
         fprintf(stderr, "sarec run: %s\n", err);

@@ -65,4 +65,7 @@ double util_now(void);
 /* UTC time as ISO 8601 "YYYY-MM-DDTHH:MM:SSZ" into buf[21+]. */
 void util_utc_iso(char *buf, size_t len);
 
+/* Install fn (sigaction, no flags, empty mask) for SIGHUP, SIGTERM and SIGINT. */
+void util_catch_signals(void (*fn)(int));
+
 #endif
