@@ -1139,33 +1139,29 @@ const eng_summary *eng_get_summary(const engine *e) { return &e->sum; }
 
 int eng_channel_count(const engine *e) { return (int)e->nrow; }
 
-const char *eng_channel_name(const engine *e, int idx)
+/* Name, group and unit of channel row idx (inputs, outputs, then engine rows); 0 if none. */
+typedef struct chan_desc {
+    const char *name, *group, *unit;
+} chan_desc;
+
+static int chan_at(const engine *e, int idx, chan_desc *d)
 {
     if (idx < 0 || (size_t)idx >= e->nrow)
-        return NULL;
+        return 0;
     size_t r = (size_t)idx;
-    return r < e->m ? e->set->in_std[r]->name
-           : r < e->m + e->p ? e->set->out_std[r - e->m]->name : e->rows[r - e->m - e->p].name;
+    const std_channel *sc = r < e->m ? e->set->in_std[r]
+                            : r < e->m + e->p ? e->set->out_std[r - e->m] : NULL;
+    const eng_row *w = sc ? NULL : &e->rows[r - e->m - e->p];
+    *d = sc ? (chan_desc){sc->name, std_group_name(sc->group), sc->unit}
+            : (chan_desc){w->name, w->group, w->unit};
+    return 1;
 }
 
-const char *eng_channel_group(const engine *e, int idx)
-{
-    if (idx < 0 || (size_t)idx >= e->nrow)
-        return NULL;
-    size_t r = (size_t)idx;
-    return r < e->m ? std_group_name(e->set->in_std[r]->group)
-           : r < e->m + e->p ? std_group_name(e->set->out_std[r - e->m]->group)
-                             : e->rows[r - e->m - e->p].group;
-}
+const char *eng_channel_name(const engine *e, int idx) { chan_desc d; return chan_at(e, idx, &d) ? d.name : NULL; }
 
-const char *eng_channel_unit(const engine *e, int idx)
-{
-    if (idx < 0 || (size_t)idx >= e->nrow)
-        return NULL;
-    size_t r = (size_t)idx;
-    return r < e->m ? e->set->in_std[r]->unit
-           : r < e->m + e->p ? e->set->out_std[r - e->m]->unit : e->rows[r - e->m - e->p].unit;
-}
+const char *eng_channel_group(const engine *e, int idx) { chan_desc d; return chan_at(e, idx, &d) ? d.group : NULL; }
+
+const char *eng_channel_unit(const engine *e, int idx) { chan_desc d; return chan_at(e, idx, &d) ? d.unit : NULL; }
 
 int eng_channel_index(const engine *e, const char *name)
 {
