@@ -118,58 +118,51 @@ static int parse_line(const char *line, act_params *q, const char *path, int lin
     return 0;
 }
 
+/* What act_table_load keeps while it reads: the table, and the line of each surface for the
+ * duplicate message. */
+typedef struct act_reading {
+    act_table *t;
+    int *lines;
+    size_t cap;
+} act_reading;
+
+static int act_table_line(void *ctx, char *s, int lineno, const char *path, char *err,
+                          size_t errlen)
+{
+    act_reading *r = ctx;
+    act_table *t = r->t;
+    if (t->n == r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 8;
+        act_params *np = realloc(t->p, cap * sizeof *np);
+        int *nl = np ? realloc(r->lines, cap * sizeof *nl) : NULL;
+        if (np)
+            t->p = np;
+        if (nl)
+            r->lines = nl;
+        if (!np || !nl)
+            return util_err(err, errlen, "%s: out of memory", path);
+        r->cap = cap;
+    }
+    act_params *q = &t->p[t->n];
+    if (parse_line(s, q, path, lineno, err, errlen))
+        return -1;
+    const act_params *dup = act_table_find(t, q->surface);
+    if (dup)
+        return util_err(err, errlen, "%s:%d: surface %s listed twice (first on line %d)", path,
+                        lineno, q->surface, r->lines[dup - t->p]);
+    r->lines[t->n++] = lineno;
+    return 0;
+}
+
 int act_table_load(act_table *t, const char *path, char *err, size_t errlen)
 {
     memset(t, 0, sizeof *t);
     snprintf(t->path, sizeof t->path, "%s", path);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return util_err(err, errlen, "%s: cannot open actuator table: %s", path,
-                        strerror(errno));
-    char line[1024];
-    int lineno = 0, rc = -1, got;
-    int *lines = NULL; /* line of each surface, for the duplicate message */
-    size_t cap = 0;
-    while ((got = util_read_line(f, line, sizeof line, &lineno, path, err, errlen)) > 0) {
-        const char *s = line;
-        while (isspace((unsigned char)*s))
-            s++;
-        if (!*s || *s == '#')
-            continue;
-        if (t->n == cap) {
-            cap = cap ? 2 * cap : 8;
-            act_params *np = realloc(t->p, cap * sizeof *np);
-            int *nl = np ? realloc(lines, cap * sizeof *nl) : NULL;
-            if (np)
-                t->p = np;
-            if (nl)
-                lines = nl;
-            if (!np || !nl) {
-                util_err(err, errlen, "%s: out of memory", path);
-                goto done;
-            }
-        }
-        act_params *q = &t->p[t->n];
-        if (parse_line(s, q, path, lineno, err, errlen))
-            goto done;
-        const act_params *dup = act_table_find(t, q->surface);
-        if (dup) {
-            util_err(err, errlen, "%s:%d: surface %s listed twice (first on line %d)", path,
-                     lineno, q->surface, lines[dup - t->p]);
-            goto done;
-        }
-        lines[t->n++] = lineno;
-    }
-    if (got < 0)
-        goto done;
-    if (t->n == 0) {
-        util_err(err, errlen, "%s: no surfaces", path);
-        goto done;
-    }
-    rc = 0;
-done:
-    fclose(f);
-    free(lines);
+    act_reading r = {t, NULL, 0};
+    int rc = util_read_table(path, "actuator table", act_table_line, &r, err, errlen);
+    if (!rc && t->n == 0)
+        rc = util_err(err, errlen, "%s: no surfaces", path);
+    free(r.lines);
     if (rc)
         act_table_free(t);
     return rc;

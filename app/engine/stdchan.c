@@ -88,60 +88,51 @@ static int parse_line(char *line, std_channel *c, const char *path, int lineno, 
     return 0;
 }
 
+/* What std_load keeps while it reads. */
+typedef struct std_reading {
+    std_table *t;
+    size_t cap;
+} std_reading;
+
+/* The first line names the standard, every other one is a channel. */
+static int std_line(void *ctx, char *s, int lineno, const char *path, char *err, size_t errlen)
+{
+    std_reading *r = ctx;
+    std_table *t = r->t;
+    if (!t->name[0]) {
+        char kw[16];
+        const char *p = s;
+        if (util_next_word(&p, kw, sizeof kw) || strcmp(kw, "standard") ||
+            util_next_word(&p, t->name, sizeof t->name))
+            return util_err(err, errlen, "%s:%d: expected 'standard NAME'", path, lineno);
+        return 0;
+    }
+    if (t->n == r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 64;
+        std_channel *nc = realloc(t->ch, cap * sizeof *nc);
+        if (!nc)
+            return util_err(err, errlen, "%s: out of memory", path);
+        t->ch = nc;
+        r->cap = cap;
+    }
+    std_channel *c = &t->ch[t->n];
+    memset(c, 0, sizeof *c);
+    if (parse_line(s, c, path, lineno, err, errlen))
+        return -1;
+    if (std_find(t, c->name))
+        return util_err(err, errlen, "%s:%d: channel %s listed twice", path, lineno, c->name);
+    t->n++;
+    return 0;
+}
+
 int std_load(std_table *t, const char *path, char *err, size_t errlen)
 {
     memset(t, 0, sizeof *t);
     snprintf(t->path, sizeof t->path, "%s", path);
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return util_err(err, errlen, "%s: cannot open channel standard: %s", path, strerror(errno));
-    char line[1024];
-    int lineno = 0, rc = -1, got;
-    size_t cap = 0;
-    while ((got = util_read_line(f, line, sizeof line, &lineno, path, err, errlen)) > 0) {
-        char *s = line;
-        while (isspace((unsigned char)*s))
-            s++;
-        if (!*s || *s == '#')
-            continue;
-        if (!t->name[0]) {
-            char kw[16];
-            const char *p = s;
-            if (util_next_word(&p, kw, sizeof kw) || strcmp(kw, "standard") ||
-                util_next_word(&p, t->name, sizeof t->name)) {
-                util_err(err, errlen, "%s:%d: expected 'standard NAME'", path, lineno);
-                goto done;
-            }
-            continue;
-        }
-        if (t->n == cap) {
-            cap = cap ? 2 * cap : 64;
-            std_channel *nc = realloc(t->ch, cap * sizeof *nc);
-            if (!nc) {
-                util_err(err, errlen, "%s: out of memory", path);
-                goto done;
-            }
-            t->ch = nc;
-        }
-        std_channel *c = &t->ch[t->n];
-        memset(c, 0, sizeof *c);
-        if (parse_line(s, c, path, lineno, err, errlen))
-            goto done;
-        if (std_find(t, c->name)) {
-            util_err(err, errlen, "%s:%d: channel %s listed twice", path, lineno, c->name);
-            goto done;
-        }
-        t->n++;
-    }
-    if (got < 0)
-        goto done;
-    if (!t->name[0] || t->n == 0) {
-        util_err(err, errlen, "%s: no channels", path);
-        goto done;
-    }
-    rc = 0;
-done:
-    fclose(f);
+    std_reading r = {t, 0};
+    int rc = util_read_table(path, "channel standard", std_line, &r, err, errlen);
+    if (!rc && (!t->name[0] || t->n == 0))
+        rc = util_err(err, errlen, "%s: no channels", path);
     if (rc)
         std_free(t);
     return rc;

@@ -102,6 +102,27 @@ int util_read_line(FILE *f, char *buf, size_t len, int *lineno, const char *path
     return 1;
 }
 
+int util_read_table(const char *path, const char *what, util_table_fn *fn, void *ctx, char *err,
+                    size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return util_err(err, errlen, "%s: cannot open %s: %s", path, what, strerror(errno));
+    char line[1024];
+    int lineno = 0, got;
+    while ((got = util_read_line(f, line, sizeof line, &lineno, path, err, errlen)) > 0) {
+        char *s = line;
+        while (isspace((unsigned char)*s))
+            s++;
+        if (*s && *s != '#' && fn(ctx, s, lineno, path, err, errlen)) {
+            got = -1;
+            break;
+        }
+    }
+    fclose(f);
+    return got < 0 ? -1 : 0;
+}
+
 int util_parse_double(const char *s, double *v)
 {
     char *end;

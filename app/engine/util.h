@@ -49,6 +49,17 @@ int util_sha256_file(const char *path, char hex[65], char *err, size_t errlen);
 int util_read_line(FILE *f, char *buf, size_t len, int *lineno, const char *path, char *err,
                    size_t errlen);
 
+/* The per-line callback of util_read_table: 0, or nonzero with a message in err. */
+typedef int util_table_fn(void *ctx, char *line, int lineno, const char *path, char *err,
+                          size_t errlen);
+
+/* Read the text table at path line by line (lines up to 1023 bytes), calling fn for each
+ * one that is not blank or a '#' comment (line with its leading white space skipped).  0 at
+ * the end; -1 if the file does not open ("path: cannot open WHAT: reason"), on a read error
+ * (util_read_line's message) or as soon as fn returns nonzero (fn's message in err). */
+int util_read_table(const char *path, const char *what, util_table_fn *fn, void *ctx, char *err,
+                    size_t errlen);
+
 /* The number s (all of it, finite) into *v; 0 or -1. */
 int util_parse_double(const char *s, double *v);
 
