@@ -168,6 +168,22 @@ static int nearest(const double *g, int n, double v)
     return best;
 }
 
+/* Ask for Mach (PK_MACH) or q (PK_Q): an empty filter, the row nearest the current value. */
+static void pk_axis(tui *t, int mode)
+{
+    picker *p = &t->pk;
+    int axis = mode == PK_Q;
+    p->mode = mode;
+    p->len = 0;
+    p->text[0] = 0;
+    refilter(p);
+    eng_info in = {.mach = t->s.conf.mach, .q_psf = t->s.conf.q_psf};
+    if (t->s.eng)
+        eng_get_info(t->s.eng, &in);
+    p->sel = nearest(p->grid[axis], p->ngrid[axis], axis ? in.q_psf : in.mach);
+    p->top = 0;
+}
+
 /* A plant set was chosen: read its grid (or say why it does not load) and ask for Mach. */
 static void chose_plant(tui *t, const char *path)
 {
@@ -199,15 +215,7 @@ static void chose_plant(tui *t, const char *path)
         p->cap = p->cap > 256 ? p->cap : 256;
     }
     snprintf(p->plant, sizeof p->plant, "%s", path);
-    p->mode = PK_MACH;
-    p->len = 0;
-    p->text[0] = 0;
-    refilter(p);
-    eng_info in = {.mach = t->s.conf.mach};
-    if (t->s.eng)
-        eng_get_info(t->s.eng, &in);
-    p->sel = nearest(p->grid[0], p->ngrid[0], in.mach);
-    p->top = 0;
+    pk_axis(t, PK_MACH);
 }
 
 /* Load the chosen plant at (mach, q); laws that do not fit it are unloaded. */
@@ -252,15 +260,7 @@ static void pick(tui *t)
         }
         if (p->mode == PK_MACH) {
             p->mach = v;
-            p->mode = PK_Q;
-            p->len = 0;
-            p->text[0] = 0;
-            refilter(p);
-            eng_info in = {.q_psf = t->s.conf.q_psf};
-            if (t->s.eng)
-                eng_get_info(t->s.eng, &in);
-            p->sel = nearest(p->grid[1], p->ngrid[1], in.q_psf);
-            p->top = 0;
+            pk_axis(t, PK_Q);
         } else {
             load_plant(t, v);
         }
