@@ -8,19 +8,41 @@
 #include "frfmimo.h"
 #include "sarec_engine.h"
 
+/* The workspace of n x n solves with k right-hand sides (LAPACKE_zgesv): the matrix, the
+ * right-hand sides, the pivots. */
+typedef struct solve_ws {
+    lapack_complex_double *a, *b;
+    lapack_int *ipiv;
+} solve_ws;
+
+static void ws_free(solve_ws *w)
+{
+    free(w->a);
+    free(w->b);
+    free(w->ipiv);
+}
+
+static int ws_alloc(solve_ws *w, size_t n, size_t k, char *err, size_t errlen)
+{
+    w->a = malloc((n * n + 1) * sizeof *w->a);
+    w->b = malloc((n * k + 1) * sizeof *w->b);
+    w->ipiv = malloc((n + 1) * sizeof *w->ipiv);
+    if (!w->a || !w->b || !w->ipiv) {
+        ws_free(w);
+        return util_err(err, errlen, "out of memory");
+    }
+    return 0;
+}
+
 int frfmimo_h1(size_t m, size_t p, size_t nfreq, const double complex *gxx,
                const double complex *gxy, const double *gyy, double complex *h, double *mcoh,
                char *err, size_t errlen)
 {
-    lapack_complex_double *a = malloc((m * m + 1) * sizeof *a);
-    lapack_complex_double *z = malloc((m * p + 1) * sizeof *z);
-    lapack_int *ipiv = malloc((m + 1) * sizeof *ipiv);
-    if (!a || !z || !ipiv) {
-        free(a);
-        free(z);
-        free(ipiv);
-        return util_err(err, errlen, "out of memory");
-    }
+    solve_ws w;
+    if (ws_alloc(&w, m, p, err, errlen))
+        return -1;
+    lapack_complex_double *a = w.a, *z = w.b;
+    lapack_int *ipiv = w.ipiv;
     for (size_t k = 0; k < nfreq; k++) {
         memcpy(a, gxx + k * m * m, m * m * sizeof *a);
         memcpy(z, gxy + k * m * p, m * p * sizeof *z);
@@ -35,9 +57,7 @@ int frfmimo_h1(size_t m, size_t p, size_t nfreq, const double complex *gxx,
             mcoh[k * p + c] = info == 0 ? creal(s) / gyy[k * p + c] : NAN;
         }
     }
-    free(a);
-    free(z);
-    free(ipiv);
+    ws_free(&w);
     return 0;
 }
 
@@ -46,15 +66,11 @@ int frfmimo_law_keff(size_t n, const double *Ad, size_t lda, const double *Bd, s
                      const int *sens, size_t nsens, double h, size_t nfreq,
                      const double *freq, double complex *keff, char *err, size_t errlen)
 {
-    lapack_complex_double *a = malloc((n * n + 1) * sizeof *a);
-    lapack_complex_double *v = malloc((n * nsens + 1) * sizeof *v);
-    lapack_int *ipiv = malloc((n + 1) * sizeof *ipiv);
-    if (!a || !v || !ipiv) {
-        free(a);
-        free(v);
-        free(ipiv);
-        return util_err(err, errlen, "out of memory");
-    }
+    solve_ws w;
+    if (ws_alloc(&w, n, nsens, err, errlen))
+        return -1;
+    lapack_complex_double *a = w.a, *v = w.b;
+    lapack_int *ipiv = w.ipiv;
     for (size_t k = 0; k < nfreq; k++) {
         double complex z = cexp(I * 2.0 * M_PI * freq[k] * h);
         for (size_t r = 0; r < n; r++) {
@@ -74,8 +90,6 @@ int frfmimo_law_keff(size_t n, const double *Ad, size_t lda, const double *Bd, s
             keff[s * nfreq + k] = info == 0 ? kk / z : NAN;
         }
     }
-    free(a);
-    free(v);
-    free(ipiv);
+    ws_free(&w);
     return 0;
 }
