@@ -24,7 +24,8 @@
 #define SAREC_VERSION "0.0.0"
 #endif
 
-/* OpenBLAS: one thread, so the sums (and the written bytes) do not depend on the machine. */
+/* OpenBLAS: one thread, so the sums (and the written bytes) do not depend on the number of
+ * cores; they do depend on the kernel OpenBLAS picks for the CPU (sarec-plantgen(1)). */
 void openblas_set_num_threads(int n);
 
 /* DESC as given when it is a path or a file here; else the shipped description of that
