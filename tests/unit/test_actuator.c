@@ -171,12 +171,20 @@ static step_result big_step(const act_params *p, double step, long n1, long n2)
     const long nd = lround(p->delay / H);
     step_result res = {-1, -1, -1, 0};
     actuator *a = make(p, 1, 1);
-    double pos, rat, acc;
-    int sat;
+    double pos, rat, acc, pos_prev = 0;
+    int sat, sat_prev = 0;
     for (long k = 0; k < n1 + n2; k++) {
         act_step(a, k < n1 ? step : 0);
         act_output(a, &pos, &rat, &acc, &sat); /* sample k + 1 */
         check_sample(p, pos, rat, acc, sat);
+        /* kinematics, independent of what RAT reports: a whole sample on the rate limit
+         * moves the surface by exactly rate_lim h (the rate is constant over it); the
+         * position is O(10 deg), so 1e-12 of it covers the rounding of its sum */
+        if (sat == sat_prev && (sat & (ACT_SAT_RATE_HI | ACT_SAT_RATE_LO)))
+            assert_close_s(pos - pos_prev, (sat & ACT_SAT_RATE_HI ? 1 : -1) * p->rate_lim * H,
+                           1e-12, p->pos_lim);
+        pos_prev = pos;
+        sat_prev = sat;
         res.pmax = fmax(res.pmax, fabs(pos));
         if (sat == rate_out && res.first_rate < 0)
             res.first_rate = k + 1;
