@@ -176,9 +176,8 @@ static void lf_destroy(void *inst)
 
     if (!lf)
         return;
-    mpk_free_strings(lf->state_names, lf->info.n_states);
-    mpk_free_channels(lf->sensors, lf->info.n_sensors);
-    mpk_free_channels(lf->controls, lf->info.n_controls);
+    mpk_free_tables(lf->state_names, lf->info.n_states, lf->sensors, lf->info.n_sensors,
+                    lf->controls, lf->info.n_controls);
     for (i = 0; i < LF_NSTR; i++)
         free(lf->str[i]);
     for (i = 0; i < 4; i++)
@@ -247,23 +246,13 @@ static int lf_ss(void *inst, double *A, double *B, double *C, double *D, char *e
 }
 
 static const sarec_law_api lf_api = {
-    .hdr = {.abi_major = SAREC_ABI_MAJOR,
-            .abi_minor = SAREC_ABI_MINOR,
-            .size = sizeof(sarec_law_api),
-            .kind = SAREC_KIND_LAW,
-            .name = "lawfile",
-            .version = SAREC_VERSION,
-            .description = "control laws from .law files (MessagePack, format version 1)"},
+    .hdr = {SAREC_ABI_MAJOR, SAREC_ABI_MINOR, sizeof(sarec_law_api), SAREC_KIND_LAW, "lawfile",
+            SAREC_VERSION, "control laws from .law files (MessagePack, format version 1)"},
     .create = lf_create,
     .destroy = lf_destroy,
     .info = lf_info,
     .ss = lf_ss,
 };
 
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void);
-
-/* The plugin's one exported symbol. */
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void)
-{
-    return &lf_api.hdr;
-}
+/* The plugin's one exported symbol (declared by sarec_plugin.h). */
+SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void) { return &lf_api.hdr; }

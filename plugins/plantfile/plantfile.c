@@ -216,9 +216,8 @@ static void pf_destroy(void *inst)
 
     if (!pf)
         return;
-    mpk_free_strings(pf->state_names, pf->info.n_states);
-    mpk_free_channels(pf->inputs, pf->info.n_inputs);
-    mpk_free_channels(pf->outputs, pf->info.n_outputs);
+    mpk_free_tables(pf->state_names, pf->info.n_states, pf->inputs, pf->info.n_inputs,
+                    pf->outputs, pf->info.n_outputs);
     for (i = 0; i < 5; i++)
         free(pf->str[i]);
     free(pf->mach);
@@ -314,24 +313,15 @@ static int pf_point(void *inst, uint32_t im, uint32_t iq, double *A, double *B, 
 }
 
 static const sarec_plant_api pf_api = {
-    .hdr = {.abi_major = SAREC_ABI_MAJOR,
-            .abi_minor = SAREC_ABI_MINOR,
-            .size = sizeof(sarec_plant_api),
-            .kind = SAREC_KIND_PLANT,
-            .name = "plantfile",
-            .version = SAREC_VERSION,
-            .description = "plant sets from .plant files (MessagePack, format version 1)"},
+    .hdr = {SAREC_ABI_MAJOR, SAREC_ABI_MINOR, sizeof(sarec_plant_api), SAREC_KIND_PLANT,
+            "plantfile", SAREC_VERSION,
+            "plant sets from .plant files (MessagePack, format version 1)"},
     .create = pf_create,
     .destroy = pf_destroy,
     .info = pf_info,
     .point = pf_point,
-    .at = NULL,
+    .at = NULL, /* a file holds grid points only */
 };
 
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void);
-
-/* The plugin's one exported symbol. */
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void)
-{
-    return &pf_api.hdr;
-}
+/* The plugin's one exported symbol (declared by sarec_plugin.h). */
+SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void) { return &pf_api.hdr; }

@@ -25,23 +25,7 @@ static const tb_shape DRYDEN = {
     .nb = {1.0, 1.7320508075688772},
 };
 
-/* create(): options only; the filter is built by configure(). */
-static int dr_create(const sarec_host *host, const char *config, void **inst, char *err,
-                     size_t errlen)
-{
-    return tb_rational_create("dryden", &DRYDEN, host, config, inst, err, errlen);
-}
-
-static const sarec_turb_api API = {
-    .hdr = {SAREC_ABI_MAJOR, SAREC_ABI_MINOR, (uint32_t)sizeof(sarec_turb_api),
-            SAREC_KIND_TURB, "dryden", "1.0.0",
-            "Dryden vertical turbulence, 2nd-order shaping filter, Tustin-discretized"},
-    .create = dr_create,
-    .destroy = tb_free,
-    .configure = tb_rational_configure,
-    .step = tb_rational_step,
-    .reset = tb_rational_reset,
-};
-
-/* The one exported symbol. */
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void) { return &API.hdr; }
+#define TB_MODEL_NAME "dryden"
+#define TB_MODEL_DESC "Dryden vertical turbulence, 2nd-order shaping filter, Tustin-discretized"
+#define TB_MODEL_SHAPE DRYDEN
+#include "turb_rational.h"

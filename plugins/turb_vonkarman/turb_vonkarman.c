@@ -29,23 +29,7 @@ static const tb_shape VONKARMAN = {
     .nb = {1.0 / 0.1539, 2.7478 / 0.1539, 0.3398 / 0.1539},
 };
 
-/* create(): options only; the filter is built by configure(). */
-static int vk_create(const sarec_host *host, const char *config, void **inst, char *err,
-                     size_t errlen)
-{
-    return tb_rational_create("vonkarman", &VONKARMAN, host, config, inst, err, errlen);
-}
-
-static const sarec_turb_api API = {
-    .hdr = {SAREC_ABI_MAJOR, SAREC_ABI_MINOR, (uint32_t)sizeof(sarec_turb_api),
-            SAREC_KIND_TURB, "vonkarman", "1.0.0",
-            "von Karman vertical turbulence, MIL-HDBK-1797 3rd-order filter, Tustin"},
-    .create = vk_create,
-    .destroy = tb_free,
-    .configure = tb_rational_configure,
-    .step = tb_rational_step,
-    .reset = tb_rational_reset,
-};
-
-/* The one exported symbol. */
-SAREC_EXPORT const sarec_plugin_header *sarec_plugin_entry(void) { return &API.hdr; }
+#define TB_MODEL_NAME "vonkarman"
+#define TB_MODEL_DESC "von Karman vertical turbulence, MIL-HDBK-1797 3rd-order filter, Tustin"
+#define TB_MODEL_SHAPE VONKARMAN
+#include "turb_rational.h"
