@@ -125,11 +125,27 @@ int cli_names(const cli_cmd *c, char ***names, size_t *n, const char *arg)
     return 0;
 }
 
+/* The options every Welch analysis takes, after the command's own. */
+static const struct option WELCH_OPTS[] = {
+    {"block", required_argument, 0, 'b'},  {"overlap", required_argument, 0, 'o'},
+    {"window", required_argument, 0, 'w'}, {"detrend", required_argument, 0, 'd'},
+    {"csv", no_argument, 0, 'c'},          {"plot", required_argument, 0, 'p'},
+    {"help", no_argument, 0, 'h'},         {0, 0, 0, 0}};
+
 int cli_welch_parse(cli_cmd *c, int argc, char **argv, cli_welch *w, cli_take_fn take,
                     void *ctx)
 {
+    static struct option all[32]; /* the command's own options, then WELCH_OPTS */
+    const size_t nw = sizeof WELCH_OPTS / sizeof WELCH_OPTS[0];
+    size_t n = 0;
     char err[UTIL_ERRLEN];
     int v;
+    while (c->longopts && c->longopts[n].name && n + nw < sizeof all / sizeof all[0]) {
+        all[n] = c->longopts[n];
+        n++;
+    }
+    memcpy(all + n, WELCH_OPTS, sizeof WELCH_OPTS);
+    c->longopts = all;
     *w = (cli_welch){0};
     an_block_defaults(&w->b);
     while ((v = cli_getopt(c, argc, argv)) > 0) {

@@ -88,7 +88,9 @@ typedef struct cli_welch {
 typedef int (*cli_take_fn)(void *ctx, const cli_cmd *c, int val, char *arg);
 
 /* The options of a Welch analysis: the above into w (from the defaults), the command's
- * own to take.  -1 to go on, optind at the first operand; else the exit status. */
+ * own (c->longopts, which lists only those) to take.  c->longopts then points at the
+ * command's options followed by the Welch ones and --help (static storage: one command
+ * per process).  -1 to go on, optind at the first operand; else the exit status. */
 int cli_welch_parse(cli_cmd *c, int argc, char **argv, cli_welch *w, cli_take_fn take,
                     void *ctx);
 

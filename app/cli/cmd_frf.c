@@ -764,17 +764,11 @@ static void frf_job_free(frf_job *j)
 
 int cmd_frf(int argc, char **argv)
 {
+    /* frf's own; cli_welch_parse adds the Welch options and --help */
     static const struct option opts[] = {{"input", required_argument, 0, 'i'},
                                          {"output", required_argument, 0, 'O'},
-                                         {"block", required_argument, 0, 'b'},
-                                         {"overlap", required_argument, 0, 'o'},
-                                         {"window", required_argument, 0, 'w'},
-                                         {"detrend", required_argument, 0, 'd'},
                                          {"analytic", no_argument, 0, 'a'},
-                                         {"csv", no_argument, 0, 'c'},
-                                         {"plot", required_argument, 0, 'p'},
                                          {"open-loop-from", required_argument, 0, 'L'},
-                                         {"help", no_argument, 0, 'h'},
                                          {0, 0, 0, 0}};
     cli_cmd cmd = {.prog = "sarec frf", .longopts = opts, .usage = frf_usage};
     frf_job j = {0};

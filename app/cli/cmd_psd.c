@@ -218,15 +218,8 @@ static int take_channel(void *ctx, const cli_cmd *c, int val, char *arg)
 
 int cmd_psd(int argc, char **argv)
 {
-    static const struct option opts[] = {{"channel", required_argument, 0, 'C'},
-                                         {"block", required_argument, 0, 'b'},
-                                         {"overlap", required_argument, 0, 'o'},
-                                         {"window", required_argument, 0, 'w'},
-                                         {"detrend", required_argument, 0, 'd'},
-                                         {"csv", no_argument, 0, 'c'},
-                                         {"plot", required_argument, 0, 'p'},
-                                         {"help", no_argument, 0, 'h'},
-                                         {0, 0, 0, 0}};
+    /* psd's own; cli_welch_parse adds the Welch options and --help */
+    static const struct option opts[] = {{"channel", required_argument, 0, 'C'}, {0, 0, 0, 0}};
     cli_cmd cmd = {.prog = "sarec psd", .longopts = opts, .usage = psd_usage};
     psd_job j = {0};
     char err[UTIL_ERRLEN];
