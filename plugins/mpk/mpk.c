@@ -535,3 +535,11 @@ done:
     free(buf);
     return rc;
 }
+
+void mpk_free_tables(const char **states, uint32_t ns, sarec_channel *a, uint32_t na,
+                     sarec_channel *b, uint32_t nb)
+{
+    mpk_free_strings(states, ns);
+    mpk_free_channels(a, na);
+    mpk_free_channels(b, nb);
+}

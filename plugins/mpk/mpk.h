@@ -168,4 +168,9 @@ void mpk_free_strings(const char **s, uint32_t n);
 /* Free one channel list of n entries, which may be partly filled (NULL is fine). */
 void mpk_free_channels(sarec_channel *ch, uint32_t n);
 
+/* Free what every reader file has: the state names (ns) and the two channel lists, the
+ * model's inputs and outputs (a law's sensors and controls; na and nb entries). */
+void mpk_free_tables(const char **states, uint32_t ns, sarec_channel *a, uint32_t na,
+                     sarec_channel *b, uint32_t nb);
+
 #endif
