@@ -1,7 +1,6 @@
 /* picker.c -- the TUI's file picker: plant sets and laws from the search path (find.h)
  * and the working folder (or a typed path), then the plant's grid Mach and q. */
 #include <ctype.h>
-#include <dirent.h>
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -9,7 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
-#include <sys/stat.h>
 
 #include "sarec_engine.h"
 #include "tui_int.h"
@@ -60,32 +58,7 @@ static int listed(const picker *p, const char *path)
     return 0;
 }
 
-/* The plant sets (.plant, plant plugins) or laws (.law, law plugins) of dir. */
-static void add_dir(picker *p, const char *dir, const char *where, int law)
-{
-    struct dirent **names;
-    int n = scandir(dir, &names, NULL, alphasort);
-    for (int i = 0; i < n; i++) {
-        const char *nm = names[i]->d_name;
-        char path[SS_PATH];
-        struct stat st;
-        if (!strcmp(dir, "."))
-            snprintf(path, sizeof path, "%s", nm);
-        else
-            snprintf(path, sizeof path, "%s/%s", dir, nm);
-        int ok = nm[0] != '.' && !stat(path, &st) && S_ISREG(st.st_mode) &&
-                 (util_ends_with(nm, law ? ".law" : ".plant") ||
-                  (util_ends_with(nm, ".so") &&
-                   find_is_plugin(path, law ? SAREC_KIND_LAW : SAREC_KIND_PLANT)));
-        if (ok && !listed(p, path))
-            add(p, path, where);
-        free(names[i]);
-    }
-    if (n >= 0)
-        free(names);
-}
-
-/* find_each's callback: one file of the search path. */
+/* find_each's callback: one file of the search path or the working folder. */
 static void add_found(const char *path, const char *where, void *ctx)
 {
     picker *p = ctx;
@@ -118,7 +91,7 @@ void pk_open(tui *t, int mode)
     if (law)
         add(p, "none", "");
     find_each(law ? FIND_LAW : FIND_PLANT, add_found, p); /* the search path, in order */
-    add_dir(p, ".", "cwd", law);
+    find_each_in(".", "cwd", law ? FIND_LAW : FIND_PLANT, add_found, p);
     if (!p->shown && add(p, "", "") == 0)
         p->n--; /* make sure the arrays exist */
     refilter(p);

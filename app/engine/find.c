@@ -75,7 +75,9 @@ static int is_file(const char *path)
     return !stat(path, &st) && S_ISREG(st.st_mode);
 }
 
-int find_is_plugin(const char *path, int ldr_kind)
+/* 1 if path is a plugin of the kind (SAREC_KIND_PLANT or SAREC_KIND_LAW), not one of
+ * the built-in file readers. */
+static int is_plugin(const char *path, int ldr_kind)
 {
     const char *b = strrchr(path, '/');
     b = b ? b + 1 : path;
@@ -120,40 +122,69 @@ int find_source(int kind, const char *what, char *source, size_t slen, char *pat
     return 0;
 }
 
+/* The real paths of the files reported so far, so that each is reported once. */
+typedef struct {
+    char (*real)[PATH_MAX];
+    int n, cap;
+} seen_files;
+
+/* Report the plant sets or laws of one folder ("." gives bare names) that seen lacks. */
+static void scan(const char *dir, const char *where, int kind, seen_files *seen,
+                 void (*fn)(const char *path, const char *where, void *ctx), void *ctx)
+{
+    struct dirent **names;
+    int n = scandir(dir, &names, NULL, alphasort);
+    for (int i = 0; i < n; i++) {
+        const char *nm = names[i]->d_name;
+        char path[PATH_MAX + 256], rp[PATH_MAX];
+        if (strcmp(dir, "."))
+            snprintf(path, sizeof path, "%s/%s", dir, nm);
+        else
+            snprintf(path, sizeof path, "%s", nm);
+        int ok = nm[0] != '.' && is_file(path) &&
+                 (util_ends_with(nm, kind_ext(kind)) ||
+                  (util_ends_with(nm, ".so") &&
+                   is_plugin(path, kind == FIND_LAW ? SAREC_KIND_LAW : SAREC_KIND_PLANT)));
+        int dup = 0;
+        if (ok && realpath(path, rp)) {
+            for (int s = 0; s < seen->n && !dup; s++)
+                dup = !strcmp(seen->real[s], rp);
+            if (!dup && seen->n < seen->cap)
+                snprintf(seen->real[seen->n++], PATH_MAX, "%s", rp);
+        }
+        if (ok && !dup)
+            fn(path, where, ctx);
+        free(names[i]);
+    }
+    if (n >= 0)
+        free(names);
+}
+
+/* find_each over the folders of f, or over dir alone when f is NULL. */
+static void each(const folders *f, const char *dir, const char *where, int kind,
+                 void (*fn)(const char *path, const char *where, void *ctx), void *ctx)
+{
+    seen_files seen = {malloc(256 * sizeof *seen.real), 0, 256};
+    if (!seen.real)
+        return;
+    for (int d = 0; f && d < f->n; d++)
+        scan(f->dir[d], f->where[d], kind, &seen, fn, ctx);
+    if (!f)
+        scan(dir, where, kind, &seen, fn, ctx);
+    free(seen.real);
+}
+
 void find_each(int kind, void (*fn)(const char *path, const char *where, void *ctx), void *ctx)
 {
     folders f;
-    int nseen = 0; /* the real paths of the files reported so far: each file once */
-    char (*real)[PATH_MAX] = malloc(256 * sizeof *real);
-    if (!real)
-        return;
     search_path(&f, kind);
-    for (int d = 0; d < f.n; d++) {
-        struct dirent **names;
-        int n = scandir(f.dir[d], &names, NULL, alphasort);
-        for (int i = 0; i < n; i++) {
-            const char *nm = names[i]->d_name;
-            char path[PATH_MAX + 256], rp[PATH_MAX];
-            snprintf(path, sizeof path, "%s/%s", f.dir[d], nm);
-            int ok = nm[0] != '.' && is_file(path) &&
-                     (util_ends_with(nm, kind_ext(kind)) ||
-                      (util_ends_with(nm, ".so") &&
-                       find_is_plugin(path, kind == FIND_LAW ? SAREC_KIND_LAW : SAREC_KIND_PLANT)));
-            int dup = 0;
-            if (ok && realpath(path, rp)) {
-                for (int s = 0; s < nseen && !dup; s++)
-                    dup = !strcmp(real[s], rp);
-                if (!dup && nseen < 256)
-                    snprintf(real[nseen++], PATH_MAX, "%s", rp);
-            }
-            if (ok && !dup)
-                fn(path, f.where[d], ctx);
-            free(names[i]);
-        }
-        if (n >= 0)
-            free(names);
-    }
-    free(real);
+    each(&f, NULL, NULL, kind, fn, ctx);
+}
+
+void find_each_in(const char *dir, const char *where, int kind,
+                  void (*fn)(const char *path, const char *where, void *ctx), void *ctx)
+{
+    each(NULL, dir, where, kind, fn, ctx);
 }
 
 /* ---- names: the exact match, else a unique prefix */

@@ -52,8 +52,8 @@ void find_each(int kind, void (*fn)(const char *path, const char *where, void *c
 /* The user folder (see above) into buf; "" when neither variable nor $HOME is set. */
 void find_user_dir(char *buf, size_t len);
 
-/* 1 if path is a plugin of the kind (SAREC_KIND_PLANT or SAREC_KIND_LAW), not one of the
- * built-in file readers (plantfile.so, lawfile.so). */
-int find_is_plugin(const char *path, int ldr_kind);
+/* find_each over the one folder dir ("." gives bare file names), where naming it. */
+void find_each_in(const char *dir, const char *where, int kind,
+                  void (*fn)(const char *path, const char *where, void *ctx), void *ctx);
 
 #endif
