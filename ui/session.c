@@ -94,10 +94,9 @@ int ss_conf_merge(ss_conf *c, const ro_opts *o, char *err, size_t errlen)
         if (w & (l ? RO_LAW2 : RO_LAW1))
             copy(c->law[l], sizeof c->law[l], g->law[l]);
     if (w & RO_EXCITE) {
-        c->n_excite = 0;
+        c->n_excite = 0; /* the parser already cleared the list at a "none" */
         for (int i = 0; i < g->n_excite; i++)
-            if (strcmp(g->excite[i], "none"))
-                snprintf(c->excite[c->n_excite++], SS_ITEM, "%s", g->excite[i]);
+            snprintf(c->excite[c->n_excite++], SS_ITEM, "%s", g->excite[i]);
     }
     for (int i = 0; i < g->n_set; i++)
         if (conf_set_flag(c, g->set[i], err, errlen))
